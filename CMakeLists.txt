@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(softik VERSION 0.1.0 DESCRIPTION "Inverse kinematics of three-chamber soft actuators"
+        LANGUAGES CXX)
+
+option(SOFTIK_WERROR "Treat compiler warnings as errors" OFF)
+option(SOFTIK_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SOFTIK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SOFTIK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(SoftikTargets)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED CONFIG)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs videoio)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+softik_version_header()
+
+# One library per folder; dependencies point one way (DESIGN.md):
+# core <- models <- {solvers, calibration} <- studies <- app, and hw <- core.
+foreach(dir core models solvers calibration hw studies app)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(SOFTIK_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SOFTIK_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+    add_subdirectory(bench)
+  endif()
+endif()
+
+# Installable package: find_package(softik) gives softik::core, softik::models, ...
+include(CMakePackageConfigHelpers)
+install(EXPORT softikTargets NAMESPACE softik:: FILE softikTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softik)
+configure_package_config_file(cmake/softikConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/softikConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softik)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/softikConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/softikConfig.cmake ${PROJECT_BINARY_DIR}/softikConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softik)
+install(FILES ${PROJECT_BINARY_DIR}/generated/core/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/softik/core)

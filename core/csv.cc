@@ -1,0 +1,183 @@
+#include "core/csv.h"
+
+#include <charconv>
+#include <cmath>
+#include <set>
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+namespace softik {
+namespace {
+
+bool IsSpace(char c) { return c == ' ' || c == '\t'; }
+
+// Splits one line on commas; each field is trimmed of spaces and tabs, and its
+// 1-based start column recorded.
+void SplitLine(std::string_view line, std::vector<std::string>* fields, std::vector<int>* cols) {
+  fields->clear();
+  cols->clear();
+  std::size_t start = 0;
+  while (true) {
+    std::size_t end = line.find(',', start);
+    if (end == std::string_view::npos) end = line.size();
+    std::size_t a = start, b = end;
+    while (a < b && IsSpace(line[a])) ++a;
+    while (b > a && IsSpace(line[b - 1])) --b;
+    fields->emplace_back(line.substr(a, b - a));
+    cols->push_back(static_cast<int>(a == b ? start : a) + 1);
+    if (end == line.size()) break;
+    start = end + 1;
+  }
+}
+
+bool IsBlank(std::string_view line) {
+  for (char c : line) {
+    if (!IsSpace(c)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+CsvTable CsvTable::Read(const std::string& path) {
+  return Parse(path, ReadFileOrThrow(path));
+}
+
+CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
+  CsvTable t;
+  t.path_ = path;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  int line_no = 0;
+  std::size_t pos = 0;
+  std::vector<std::string> fields;
+  std::vector<int> cols;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    if (nl == std::string_view::npos) nl = text.size();
+    std::string_view line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    std::size_t first = 0;
+    while (first < line.size() && IsSpace(line[first])) ++first;
+    if (first < line.size() && line[first] == '#') {
+      std::string_view c = line.substr(first + 1);
+      if (!c.empty() && c.front() == ' ') c.remove_prefix(1);
+      t.comments_.emplace_back(c);
+      continue;
+    }
+    if (IsBlank(line)) continue;
+    SplitLine(line, &fields, &cols);
+    if (t.header_.empty()) {
+      std::set<std::string> seen;
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        if (fields[i].empty()) throw FileError(path, line_no, cols[i], "empty column name in header");
+        if (!seen.insert(fields[i]).second) {
+          throw FileError(path, line_no, cols[i], "duplicate column '" + fields[i] + "'");
+        }
+      }
+      t.header_ = fields;
+      t.header_line_ = line_no;
+      continue;
+    }
+    if (fields.size() != t.header_.size()) {
+      const int col = fields.size() > t.header_.size()
+                          ? cols[t.header_.size()]
+                          : static_cast<int>(line.size()) + 1;
+      throw FileError(path, line_no, col,
+                      "expected " + std::to_string(t.header_.size()) + " fields, found " +
+                          std::to_string(fields.size()));
+    }
+    t.rows_.push_back(Row{line_no, fields, cols});
+  }
+  if (t.header_.empty()) throw FileError(path, 1, 1, "empty file: no header line");
+  return t;
+}
+
+int CsvTable::Find(std::string_view name) const {
+  for (std::size_t i = 0; i < header_.size(); ++i) {
+    if (header_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int CsvTable::Require(std::string_view name) const {
+  const int i = Find(name);
+  if (i < 0) {
+    throw FileError(path_, header_line_, 1, "missing required column '" + std::string(name) + "'");
+  }
+  return i;
+}
+
+double CsvTable::Number(const Row& row, int col) const {
+  const std::string& s = row.fields[col];
+  std::string_view v = s;
+  if (!v.empty() && v.front() == '+') v.remove_prefix(1);
+  double value = 0.0;
+  auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), value);
+  const bool parsed = !v.empty() && ec == std::errc() && ptr == v.data() + v.size();
+  if (!parsed || !std::isfinite(value)) {
+    const std::string why = parsed || ec == std::errc::result_out_of_range ? "is not finite"
+                                                                          : "is not a number";
+    throw FileError(path_, row.line, row.cols[col],
+                    "column '" + header_[col] + "': '" + s + "' " + why);
+  }
+  return value;
+}
+
+long CsvTable::Integer(const Row& row, int col) const {
+  const double v = Number(row, col);
+  if (v != std::floor(v) || std::fabs(v) > 1e15) {
+    throw FileError(path_, row.line, row.cols[col],
+                    "column '" + header_[col] + "': '" + row.fields[col] + "' is not an integer");
+  }
+  return static_cast<long>(v);
+}
+
+std::string FormatDouble(double value) {
+  if (value == 0.0) return "0";  // also folds -0
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof(buf), value);
+  return std::string(buf, r.ptr);
+}
+
+CsvWriter::CsvWriter(std::vector<std::string> header) : header_(std::move(header)) {}
+
+void CsvWriter::Comment(const std::string& text) { comments_.push_back(text); }
+
+CsvWriter& CsvWriter::Add(double value) { return Add(std::string_view(FormatDouble(value))); }
+
+CsvWriter& CsvWriter::Add(long value) { return Add(std::string_view(std::to_string(value))); }
+
+CsvWriter& CsvWriter::Add(std::string_view text) {
+  if (fields_in_row_ > 0) body_ += ',';
+  body_ += text;
+  ++fields_in_row_;
+  return *this;
+}
+
+void CsvWriter::EndRow() {
+  if (fields_in_row_ != header_.size()) {
+    throw RuntimeError("CSV row has " + std::to_string(fields_in_row_) + " fields, header has " +
+                       std::to_string(header_.size()));
+  }
+  body_ += '\n';
+  fields_in_row_ = 0;
+}
+
+std::string CsvWriter::str() const {
+  std::string out;
+  for (const auto& c : comments_) out += "# " + c + "\n";
+  for (std::size_t i = 0; i < header_.size(); ++i) {
+    if (i) out += ',';
+    out += header_[i];
+  }
+  out += '\n';
+  out += body_;
+  return out;
+}
+
+void CsvWriter::Save(const std::string& path) const { WriteFileAtomic(path, str()); }
+
+}  // namespace softik

@@ -1,0 +1,48 @@
+// The Rig interface: what the study code sees of an actuator on a bench, the
+// simulated one (hw/sim_rig.h) and the real one alike. SetPressures refuses
+// any pressure outside the rig's limits before it reaches the implementation,
+// so no path through the host code can command more than the limit.
+//
+//   std::unique_ptr<Rig> rig = MakeRig(options);
+//   rig->SetPressures(Vec3(40, 0, 0));
+//   Vec3 tip = rig->MeasureTip();
+#pragma once
+
+#include <string>
+
+#include "core/types.h"
+
+namespace softik {
+
+class Rig {
+ public:
+  Rig() = default;
+  virtual ~Rig() = default;
+  Rig(const Rig&) = delete;
+  Rig& operator=(const Rig&) = delete;
+
+  // The pressure limits the rig enforces, kPa.
+  virtual const PressureLimits& limits() const = 0;
+  // Distance from base to marker at rest, mm (Table 1's "% of length").
+  virtual double length_at_rest_mm() const = 0;
+  // One line for provenance comments, e.g. "sim seed=7 build_seed=1".
+  virtual std::string Describe() const = 0;
+
+  // Commands the three chamber pressures (kPa) and waits until they have
+  // settled. Throws an input Error, sending nothing, if any component is
+  // outside limits() or not finite.
+  void SetPressures(const Vec3& p_kpa);
+  // The pressures the sensors read now, kPa.
+  virtual Vec3 ReadPressures() = 0;
+  // One measurement of the tip marker in DATA.md's frame, mm. Throws a
+  // runtime Error if the marker cannot be measured.
+  virtual Vec3 MeasureTip() = 0;
+  // Vents every chamber (0 kPa gauge, or the lower limit if that is above 0).
+  virtual void Vent() = 0;
+
+ protected:
+  // Called by SetPressures with pressures already checked against limits().
+  virtual void DoSetPressures(const Vec3& p_kpa) = 0;
+};
+
+}  // namespace softik

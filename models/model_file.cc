@@ -1,0 +1,137 @@
+#include "models/model_file.h"
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/version.h"
+
+namespace softik {
+namespace {
+
+using Loader = std::function<std::unique_ptr<InverseModel>(
+    const nlohmann::json& body, const PressureLimits& limits, const std::string& path)>;
+
+// Every model kind a file may hold.
+const std::map<std::string, Loader>& Loaders() {
+  static const std::map<std::string, Loader> loaders = {
+  };
+  return loaders;
+}
+
+// 1-based line and column of byte `offset` in `text`.
+void LineCol(const std::string& text, std::size_t offset, int* line, int* col) {
+  *line = 1;
+  *col = 1;
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++*line;
+      *col = 1;
+    } else {
+      ++*col;
+    }
+  }
+}
+
+}  // namespace
+
+const nlohmann::json& JsonMember(const nlohmann::json& j, const char* key, const std::string& path) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw FileError(path, 0, 0, std::string("model file: missing '") + key + "'");
+  }
+  return j.at(key);
+}
+
+double JsonNumber(const nlohmann::json& j, const char* key, const std::string& path) {
+  const auto& v = JsonMember(j, key, path);
+  if (!v.is_number() || !std::isfinite(v.get<double>())) {
+    throw FileError(path, 0, 0, std::string("model file: '") + key + "' must be a finite number");
+  }
+  return v.get<double>();
+}
+
+std::string FormatModel(const InverseModel& model, const Provenance& provenance) {
+  nlohmann::ordered_json out;
+  nlohmann::json body;
+  model.SaveBody(&body);
+  nlohmann::json options = nlohmann::json::object();
+  if (!provenance.options_json.empty()) options = nlohmann::json::parse(provenance.options_json);
+  out["format"] = "softik-model";
+  out["format_version"] = kModelFormatVersion;
+  out["kind"] = std::string(model.kind());
+  out["name"] = model.name();
+  out["limits"] = {{"min_kpa", model.limits().min_kpa}, {"max_kpa", model.limits().max_kpa}};
+  out["provenance"] = {
+      {"data_path", provenance.data_path},
+      {"data_sha256", provenance.data_sha256},
+      {"options", options},
+      {"seed", provenance.seed},
+      {"softik_version",
+       provenance.softik_version.empty() ? std::string(kVersion) : provenance.softik_version},
+      {"git_revision",
+       provenance.git_revision.empty() ? std::string(kGitRevision) : provenance.git_revision},
+  };
+  out["model"] = body;
+  return out.dump(1) + "\n";
+}
+
+void SaveModel(const std::string& path, const InverseModel& model, const Provenance& provenance) {
+  WriteFileAtomic(path, FormatModel(model, provenance));
+}
+
+LoadedModel LoadModel(const std::string& path) {
+  const std::string text = ReadFileOrThrow(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    int line, col;
+    LineCol(text, e.byte > 0 ? e.byte - 1 : 0, &line, &col);
+    throw FileError(path, line, col, "not a valid model file (JSON syntax error)");
+  }
+  if (!j.is_object() || j.value("format", std::string()) != "softik-model") {
+    throw FileError(path, 0, 0, "not a softik model file (no \"format\": \"softik-model\")");
+  }
+  const auto& version = JsonMember(j, "format_version", path);
+  if (!version.is_number_integer()) {
+    throw FileError(path, 0, 0, "model file: 'format_version' must be an integer");
+  }
+  if (version.get<int>() > kModelFormatVersion) {
+    throw FileError(path, 0, 0,
+                    "model file format version " + std::to_string(version.get<int>()) +
+                        " is newer than this softik reads (" +
+                        std::to_string(kModelFormatVersion) + "); upgrade softik");
+  }
+  const auto& kind = JsonMember(j, "kind", path);
+  if (!kind.is_string()) throw FileError(path, 0, 0, "model file: 'kind' must be a string");
+  const auto it = Loaders().find(kind.get<std::string>());
+  if (it == Loaders().end()) {
+    throw FileError(path, 0, 0, "unknown model kind '" + kind.get<std::string>() + "'");
+  }
+  const auto& lim = JsonMember(j, "limits", path);
+  PressureLimits limits{JsonNumber(lim, "min_kpa", path), JsonNumber(lim, "max_kpa", path)};
+  std::string why;
+  if (!limits.IsValid(&why)) throw FileError(path, 0, 0, "model file: " + why);
+
+  LoadedModel out;
+  try {
+  if (j.contains("provenance") && j["provenance"].is_object()) {
+    const auto& p = j["provenance"];
+    out.provenance.data_path = p.value("data_path", std::string());
+    out.provenance.data_sha256 = p.value("data_sha256", std::string());
+    if (p.contains("options")) out.provenance.options_json = p["options"].dump();
+    out.provenance.seed = p.value("seed", std::uint64_t{0});
+    out.provenance.softik_version = p.value("softik_version", std::string());
+    out.provenance.git_revision = p.value("git_revision", std::string());
+  }
+    out.model = it->second(JsonMember(j, "model", path), limits, path);
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(path, 0, 0, std::string("model file: malformed body: ") + e.what());
+  }
+  return out;
+}
+
+}  // namespace softik

@@ -1,0 +1,49 @@
+// The model file: JSON with an envelope (format version, kind, name, pressure
+// limits, provenance) around the kind-specific body. LoadModel is the one
+// place that knows every kind; a corrupt file, an unknown kind or a newer
+// format version is refused with an input Error naming the file.
+//
+//   SaveModel("bp.json", *model, provenance);
+//   LoadedModel m = LoadModel("bp.json");
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "models/inverse_model.h"
+
+namespace softik {
+
+inline constexpr int kModelFormatVersion = 1;
+
+// Where a model came from.
+struct Provenance {
+  std::string data_path;
+  std::string data_sha256;   // SHA-256 of the training data file
+  std::string options_json;  // the options it was made with, as a JSON object
+  std::uint64_t seed = 0;
+  std::string softik_version;  // filled by SaveModel when empty
+  std::string git_revision;    // filled by SaveModel when empty
+};
+
+struct LoadedModel {
+  std::unique_ptr<InverseModel> model;
+  Provenance provenance;
+};
+
+// Writes the model file atomically.
+void SaveModel(const std::string& path, const InverseModel& model, const Provenance& provenance);
+// The JSON text SaveModel writes.
+std::string FormatModel(const InverseModel& model, const Provenance& provenance);
+// Reads any model file by its kind.
+LoadedModel LoadModel(const std::string& path);
+
+// Helpers for kind-specific loaders: read a required member, throwing an
+// input Error "path: model file: ..." when it is missing or of the wrong type.
+double JsonNumber(const nlohmann::json& j, const char* key, const std::string& path);
+const nlohmann::json& JsonMember(const nlohmann::json& j, const char* key, const std::string& path);
+
+}  // namespace softik

@@ -1,0 +1,99 @@
+#include "core/csv.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+
+namespace softik {
+namespace {
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    const CsvTable t = CsvTable::Parse("f.csv", text);
+    for (const auto& row : t.rows()) {
+      for (std::size_t c = 0; c < row.fields.size(); ++c) t.Number(row, static_cast<int>(c));
+    }
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CsvTable, ToleratesBomCrlfCommentsSpacesAndBlankLines) {
+  const CsvTable t = CsvTable::Parse(
+      "f.csv", "\xEF\xBB\xBF# source: sim\r\n a , b \r\n\r\n 1 ,2\r\n# mid\r\n3, 4 \r\n\r\n\r\n");
+  ASSERT_EQ(t.header().size(), 2u);
+  EXPECT_EQ(t.header()[0], "a");
+  EXPECT_EQ(t.header()[1], "b");
+  ASSERT_EQ(t.rows().size(), 2u);
+  EXPECT_EQ(t.Number(t.rows()[0], 0), 1.0);
+  EXPECT_EQ(t.Number(t.rows()[1], 1), 4.0);
+  EXPECT_EQ(t.rows()[1].line, 6);
+  ASSERT_EQ(t.comments().size(), 2u);
+  EXPECT_EQ(t.comments()[0], "source: sim");
+}
+
+TEST(CsvTable, NamesFileLineAndColumnOfBadNumbers) {
+  EXPECT_EQ(ErrorOf("a,b\n1,x2\n"), "f.csv:2:3: column 'b': 'x2' is not a number");
+  EXPECT_EQ(ErrorOf("a,b\n1,  nan\n"), "f.csv:2:5: column 'b': 'nan' is not finite");
+  EXPECT_EQ(ErrorOf("a,b\ninf,1\n"), "f.csv:2:1: column 'a': 'inf' is not finite");
+  EXPECT_EQ(ErrorOf("a,b\n1e999,1\n"), "f.csv:2:1: column 'a': '1e999' is not finite");
+  EXPECT_EQ(ErrorOf("a,b\n1,\n"), "f.csv:2:3: column 'b': '' is not a number");
+  EXPECT_EQ(ErrorOf("a,b\n1,2 3\n"), "f.csv:2:3: column 'b': '2 3' is not a number");
+}
+
+TEST(CsvTable, RejectsWrongFieldCountDuplicateColumnsAndEmptyFiles) {
+  EXPECT_EQ(ErrorOf("a,b\n1,2,3\n"), "f.csv:2:5: expected 2 fields, found 3");
+  EXPECT_EQ(ErrorOf("a,b\n1\n"), "f.csv:2:2: expected 2 fields, found 1");
+  EXPECT_EQ(ErrorOf("a,b,a\n1,2,3\n"), "f.csv:1:5: duplicate column 'a'");
+  EXPECT_EQ(ErrorOf(""), "f.csv:1:1: empty file: no header line");
+  EXPECT_EQ(ErrorOf("# only a comment\n\n"), "f.csv:1:1: empty file: no header line");
+  EXPECT_EQ(ErrorOf("a,,b\n"), "f.csv:1:3: empty column name in header");
+}
+
+TEST(CsvTable, RequireNamesTheMissingColumn) {
+  const CsvTable t = CsvTable::Parse("f.csv", "# c\na,b\n1,2\n");
+  EXPECT_EQ(t.Require("b"), 1);
+  EXPECT_EQ(t.Find("z"), -1);
+  try {
+    t.Require("z");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "f.csv:2:1: missing required column 'z'");
+  }
+}
+
+TEST(CsvTable, MissingFileIsAnInputError) {
+  try {
+    CsvTable::Read("/nonexistent/dir/x.csv");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.csv"), std::string::npos);
+  }
+}
+
+TEST(FormatDouble, ShortestRoundTrip) {
+  EXPECT_EQ(FormatDouble(0.1), "0.1");
+  EXPECT_EQ(FormatDouble(200.0), "200");
+  EXPECT_EQ(FormatDouble(-0.0), "0");
+  const double x = 1.0 / 3.0;
+  EXPECT_EQ(std::stod(FormatDouble(x)), x);
+}
+
+TEST(CsvWriter, WritesCommentsHeaderRowsAndChecksFieldCounts) {
+  CsvWriter w({"a", "b"});
+  w.Comment("softik test");
+  w.Add(1.5).Add(std::string_view("ok"));
+  w.EndRow();
+  EXPECT_EQ(w.str(), "# softik test\na,b\n1.5,ok\n");
+  w.Add(1.0);
+  EXPECT_THROW(w.EndRow(), Error);
+}
+
+}  // namespace
+}  // namespace softik
