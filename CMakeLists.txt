@@ -52,4 +52,3 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/softikConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/softikConfig.cmake ${PROJECT_BINARY_DIR}/softikConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softik)
-install(FILES ${PROJECT_BINARY_DIR}/generated/core/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/softik/core)

@@ -13,7 +13,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"softik: inverse kinematics of three-chamber soft actuators"};
   app.set_version_flag("--version", std::string("softik ") + softik::kVersion + " (" +
-                                        softik::kGitRevision + ")");
+                                        softik::GitRevision() + ")");
   app.require_subcommand(1);
   app.fallthrough(false);
   try {

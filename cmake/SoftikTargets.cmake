@@ -26,7 +26,6 @@ function(softik_library name)
     POSITION_INDEPENDENT_CODE ON)
   target_include_directories(softik_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/softik>)
   target_link_libraries(softik_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   softik_target_defaults(softik_${name})
@@ -49,7 +48,7 @@ function(softik_test name)
     PROPERTIES ENVIRONMENT "SOFTIK_EXE=$<TARGET_FILE:softik>")
 endfunction()
 
-# Generates core/version.h with the project version and the git revision read
+# Generates version_info.h (private to core/version.cc) with the project version and the git revision read
 # at configure time.
 function(softik_version_header)
   execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -59,6 +58,6 @@ function(softik_version_header)
     set(rev "unknown")
   endif()
   set(SOFTIK_GIT_REVISION ${rev})
-  configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
-    ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
+  configure_file(${PROJECT_SOURCE_DIR}/cmake/version_info.h.in
+    ${PROJECT_BINARY_DIR}/generated/version_info.h @ONLY)
 endfunction()

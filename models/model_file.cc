@@ -72,7 +72,7 @@ std::string FormatModel(const InverseModel& model, const Provenance& provenance)
       {"softik_version",
        provenance.softik_version.empty() ? std::string(kVersion) : provenance.softik_version},
       {"git_revision",
-       provenance.git_revision.empty() ? std::string(kGitRevision) : provenance.git_revision},
+       provenance.git_revision.empty() ? std::string(GitRevision()) : provenance.git_revision},
   };
   out["model"] = body;
   return out.dump(1) + "\n";
