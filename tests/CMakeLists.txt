@@ -7,3 +7,7 @@ foreach(dir core models solvers calibration hw studies app)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# cmake --install gives a package that find_package(softik) finds.
+add_test(NAME install.find_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
