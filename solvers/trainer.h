@@ -1,0 +1,151 @@
+// Trainers of the BP network: one interface, chosen by MakeTrainer from
+// TrainerOptions (Ceres Levenberg-Marquardt or the paper's gradient descent,
+// eq. 7), with seeded initialisation and restarts. Free of Ceres headers.
+//
+//   TrainerOptions o;  o.solver = TrainerKind::kLevenbergMarquardt;
+//   std::string why;   if (!o.IsValid(&why)) ...;
+//   auto trainer = MakeTrainer(o);
+//   trainer->Train(data, &network, &summary);   // network: hidden size and
+//                                                // standardisation already set
+//
+// Loss (NOTES.md erratum 3): on standardised data, with N training rows and
+// K = 3 outputs,
+//   MSE = 1/(N K) sum_n sum_q (P_nq - R_nq)^2        (reported; goal N_P is on it)
+//   E   = MSE / 2                                    (minimised; eq. 4 averaged)
+// Gradient descent steps by -eta dE/dtheta (eq. 7). Per-sample (online) mode
+// uses E_n = 1/(2K) sum_q (P_nq - R_nq)^2, so an epoch's online steps average
+// to one batch step times N. Mapping of eta: eta_here = 2 eta_mse for a loss
+// written as the plain MSE (MATLAB's "mse" performance); for the paper's
+// eq. (4), E' = 1/2 sum_q e_q^2 per sample, online eta_here = K eta' = 3 eta'.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/types.h"
+#include "models/bp_network.h"
+
+namespace softik {
+
+enum class TrainerKind {
+  kLevenbergMarquardt,  // "lm": Ceres LM over all residuals, DENSE_QR
+  kGradientDescent,     // "gd": eq. (7)
+};
+enum class GdMode {
+  kBatch,   // "batch": one step per epoch on the full gradient
+  kOnline,  // "online": one step per sample, samples in a seeded shuffled order
+};
+enum class InitKind {
+  kNguyenWidrow,  // "nguyen-widrow": hidden layer spread over the input range
+  kUniform,       // "uniform": every parameter uniform in [-init_scale, init_scale]
+};
+
+// Parse "lm"/"gd", "batch"/"online", "nguyen-widrow"/"uniform"; false otherwise.
+bool ParseTrainerKind(std::string_view text, TrainerKind* kind);
+bool ParseGdMode(std::string_view text, GdMode* mode);
+bool ParseInitKind(std::string_view text, InitKind* kind);
+std::string_view ToString(TrainerKind kind);
+std::string_view ToString(GdMode mode);
+std::string_view ToString(InitKind kind);
+
+struct TrainerOptions {
+  int hidden = 13;                           // m, hidden neurons (paper: 13)
+  TrainerKind solver = TrainerKind::kLevenbergMarquardt;
+  double learning_rate = 0.01;               // eta of eq. (7); gd only
+  int max_iterations = 500;                  // N_T: LM iterations or GD epochs
+  double goal_mse = 0.01;                    // N_P: stop when training MSE <= goal (0: never)
+  GdMode gd_mode = GdMode::kBatch;
+  InitKind init = InitKind::kNguyenWidrow;
+  double init_scale = 0.5;                   // output weights (and uniform init) in [-s, s]
+  std::uint64_t seed = 1;                    // same seed -> bit-identical weights
+  int restarts = 1;                          // random initialisations; the lowest final MSE wins
+  int num_threads = 1;                       // restarts in parallel; never changes the result
+  // Ceres LM tolerances (ceres::Solver::Options meaning).
+  double function_tolerance = 1e-10;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+
+  // True when every option is in range; otherwise `error` names the
+  // violated constraint ("hidden must be >= 1 (got 0)").
+  bool IsValid(std::string* error) const;
+  // The options as a JSON object text, for model-file provenance.
+  std::string ToJsonString() const;
+};
+
+// One training run from one initialisation.
+struct TrainingRun {
+  int iterations = 0;                // LM iterations or GD epochs done
+  std::vector<double> loss_history;  // training MSE at iterations 0, 10, 20, ... and the last
+  double initial_mse = 0.0;
+  double final_mse = 0.0;
+  std::string termination;           // "goal reached", "max iterations", "diverged", "ceres: ..."
+  bool goal_reached = false;
+};
+
+struct TrainingSummary {
+  std::string solver;                // "lm" or "gd" (+ mode)
+  int hidden = 0;
+  int num_parameters = 0;
+  int num_rows = 0;                  // training rows N
+  int iterations = 0;                // of the best restart
+  int total_iterations = 0;          // over every restart
+  std::vector<double> loss_history;  // of the best restart (see TrainingRun)
+  double initial_mse = 0.0;          // of the best restart
+  double final_mse = 0.0;            // training MSE, standardised outputs (the reported train_loss)
+  std::string termination;           // of the best restart
+  bool goal_reached = false;
+  int restarts = 0;                  // run
+  int best_restart = 0;              // 0-based index of the winner
+  int restarts_reaching_goal = 0;
+  double seconds = 0.0;              // wall time of Train
+
+  // One line: "lm 3-13-3: 37 iterations, MSE 0.21 -> 0.0093, goal reached, 0.05 s".
+  std::string BriefReport() const;
+};
+
+// Training data on the standardised scale: inputs and targets, one per row.
+struct StandardisedData {
+  std::vector<Vec3> inputs;
+  std::vector<Vec3> targets;
+  std::size_t size() const { return inputs.size(); }
+};
+
+// Training MSE (standardised) of `params` on `data` (the loss above, x2).
+double StandardisedMse(int hidden, const std::vector<double>& params,
+                       const StandardisedData& data);
+
+// Seeded initial parameters for `hidden` neurons (deterministic: the same
+// options and restart index give bit-identical values on every platform).
+std::vector<double> InitialParameters(const TrainerOptions& options, int restart);
+
+class Trainer {
+ public:
+  explicit Trainer(const TrainerOptions& options) : options_(options) {}
+  virtual ~Trainer() = default;
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  const TrainerOptions& options() const { return options_; }
+
+  // Improves `params` (7m+3 values, m = options().hidden; the start in, the
+  // result out) on standardised `data`. Thread-safe: no shared state.
+  virtual TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const = 0;
+
+  // Seeded initialisation, options().restarts runs of Minimise, keeps the
+  // lowest final MSE (ties: lowest index). `network` must have hidden() ==
+  // options().hidden; its parameters are replaced. Throws an input Error if
+  // data is empty or sizes disagree.
+  void Train(const StandardisedData& data, BpNetwork* network, TrainingSummary* summary) const;
+
+ private:
+  TrainerOptions options_;
+};
+
+// The trainer named by options.solver. Throws an input Error naming the
+// violated constraint when !options.IsValid().
+std::unique_ptr<Trainer> MakeTrainer(const TrainerOptions& options);
+
+}  // namespace softik
