@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/version.h"
+#include "models/bp_model.h"
 
 namespace softik {
 namespace {
@@ -18,6 +19,9 @@ using Loader = std::function<std::unique_ptr<InverseModel>(
 // Every model kind a file may hold.
 const std::map<std::string, Loader>& Loaders() {
   static const std::map<std::string, Loader> loaders = {
+      {"bp",
+       [](const nlohmann::json& body, const PressureLimits& limits, const std::string& path)
+           -> std::unique_ptr<InverseModel> { return BpInverseModel::FromBody(body, limits, path); }},
   };
   return loaders;
 }
