@@ -41,6 +41,12 @@ std::string FormatModel(const InverseModel& model, const Provenance& provenance)
 // Reads any model file by its kind.
 LoadedModel LoadModel(const std::string& path);
 
+// Reads a forward model (pressures -> tip) of `kind` ("analytical", "bp", ...)
+// from its body, as the inversion model stores it; an input Error naming
+// `path` for an unknown kind or a malformed body.
+std::unique_ptr<ForwardModel> LoadForwardModel(const std::string& kind, const nlohmann::json& body,
+                                               const std::string& path);
+
 // Helpers for kind-specific loaders: read a required member, throwing an
 // input Error "path: model file: ..." when it is missing or of the wrong type.
 double JsonNumber(const nlohmann::json& j, const char* key, const std::string& path);
