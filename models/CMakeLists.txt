@@ -1,4 +1,5 @@
 softik_library(models
   SOURCES inverse_model.cc model_file.cc bp_network.cc bp_model.cc
+    analytical_model.cc inversion_model.cc
   PUBLIC_DEPS softik::core nlohmann_json::nlohmann_json
   PRIVATE_DEPS NLopt::nlopt)

@@ -32,8 +32,10 @@ struct AnalyticalParameters {
   double d_mm = 10.0;        // axis to chamber centre
   double cap_mm = 0.0;       // rigid straight cap from the arc's end to the marker (0: paper)
   // Eq. (22)'s areas, used only to derive mu0; 0 = not known (mu0 is NaN).
-  double chamber_area_mm2 = 0.0;    // A, the stress area of one chamber
-  double projected_area_mm2 = 0.0;  // A', the projected area of the body's material
+  // Defaults: the nominal rig (hw/rig_config.h RigGeometry), chambers of radius
+  // 4 mm in a body of radius 16 mm.
+  double chamber_area_mm2 = 16.0 * 3.14159265358979323846;    // A = pi 4^2, one chamber
+  double projected_area_mm2 = 208.0 * 3.14159265358979323846;  // A' = pi (16^2 - 3 4^2)
 
   // k, l0, d > 0 and finite, cap >= 0, areas >= 0 (both or neither > 0).
   bool IsValid(std::string* error) const;

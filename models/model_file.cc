@@ -8,7 +8,9 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/version.h"
+#include "models/analytical_model.h"
 #include "models/bp_model.h"
+#include "models/inversion_model.h"
 
 namespace softik {
 namespace {
@@ -22,6 +24,34 @@ const std::map<std::string, Loader>& Loaders() {
       {"bp",
        [](const nlohmann::json& body, const PressureLimits& limits, const std::string& path)
            -> std::unique_ptr<InverseModel> { return BpInverseModel::FromBody(body, limits, path); }},
+      {"analytical",
+       [](const nlohmann::json& body, const PressureLimits& limits, const std::string& path)
+           -> std::unique_ptr<InverseModel> {
+         return AnalyticalInverseModel::FromBody(body, limits, path);
+       }},
+      {"inversion",
+       [](const nlohmann::json& body, const PressureLimits& limits, const std::string& path)
+           -> std::unique_ptr<InverseModel> {
+         return InversionModel::FromBody(body, limits, path);
+       }},
+  };
+  return loaders;
+}
+
+using ForwardLoader = std::function<std::unique_ptr<ForwardModel>(const nlohmann::json& body,
+                                                                  const std::string& path)>;
+
+// Every forward-model kind an inversion model may hold.
+const std::map<std::string, ForwardLoader>& ForwardLoaders() {
+  static const std::map<std::string, ForwardLoader> loaders = {
+      {"analytical",
+       [](const nlohmann::json& body, const std::string& path) -> std::unique_ptr<ForwardModel> {
+         return AnalyticalForwardModel::FromBody(body, path);
+       }},
+      {"bp",
+       [](const nlohmann::json& body, const std::string& path) -> std::unique_ptr<ForwardModel> {
+         return BpForwardModel::FromBody(body, path);
+       }},
   };
   return loaders;
 }
@@ -41,6 +71,15 @@ void LineCol(const std::string& text, std::size_t offset, int* line, int* col) {
 }
 
 }  // namespace
+
+std::unique_ptr<ForwardModel> LoadForwardModel(const std::string& kind, const nlohmann::json& body,
+                                               const std::string& path) {
+  const auto it = ForwardLoaders().find(kind);
+  if (it == ForwardLoaders().end()) {
+    throw FileError(path, 0, 0, "unknown forward model kind '" + kind + "'");
+  }
+  return it->second(body, path);
+}
 
 const nlohmann::json& JsonMember(const nlohmann::json& j, const char* key, const std::string& path) {
   if (!j.is_object() || !j.contains(key)) {
