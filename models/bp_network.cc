@@ -168,6 +168,42 @@ void BpNetwork::EvaluateWithParameterJacobian(int hidden, const double* params,
   }
 }
 
+double BpNetwork::AccumulateGradient(int hidden, const double* params, const double* z_input,
+                                     const double* z_target, double scale, double* grad) {
+  const int m = hidden;
+  const double* v = params + BpOffsetV(m);
+  const double* b = params + BpOffsetB(m);
+  const double* w = params + BpOffsetW(m);
+  // Forward pass, keeping nothing but the output: the hidden activations are
+  // recomputed in the backward sweep, which avoids any scratch storage.
+  double out[3];
+  BpForward(m, params, z_input, out);
+  double delta[3];
+  double sq = 0.0;
+  for (int q = 0; q < 3; ++q) {
+    const double e = out[q] - z_target[q];
+    sq += e * e;
+    delta[q] = scale * e;
+    grad[BpOffsetBeta(m) + q] += delta[q];
+  }
+  for (int j = 0; j < m; ++j) {
+    const double a = v[3 * j] * z_input[0] + v[3 * j + 1] * z_input[1] +
+                     v[3 * j + 2] * z_input[2] + b[j];
+    const double y = BpSigmoid(a);
+    double g = 0.0;
+    for (int q = 0; q < 3; ++q) {
+      grad[BpOffsetW(m) + q * m + j] += delta[q] * y;
+      g += delta[q] * w[q * m + j];
+    }
+    g *= y * (1.0 - y);
+    grad[BpOffsetV(m) + 3 * j] += g * z_input[0];
+    grad[BpOffsetV(m) + 3 * j + 1] += g * z_input[1];
+    grad[BpOffsetV(m) + 3 * j + 2] += g * z_input[2];
+    grad[BpOffsetB(m) + j] += g;
+  }
+  return sq;
+}
+
 Mat3 BpNetwork::StandardisedInputJacobian(int hidden, const double* params,
                                           const double* z_input) {
   const int m = hidden;

@@ -62,6 +62,11 @@ class BpNetwork {
   static void EvaluateWithParameterJacobian(int hidden, const double* params,
                                             const double* z_input, double* z_output,
                                             double* jacobian);
+  // Backpropagation of one row's squared error: with e = out - target
+  // (standardised), adds scale * (d out / d params)^T e to grad[0 .. P) and
+  // returns sum_q e_q^2. Allocation-free (the gradient-descent trainer's step).
+  static double AccumulateGradient(int hidden, const double* params, const double* z_input,
+                                   const double* z_target, double scale, double* grad);
   // d out / d input in standardised units (3 x 3).
   static Mat3 StandardisedInputJacobian(int hidden, const double* params, const double* z_input);
 

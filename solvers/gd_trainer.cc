@@ -1,0 +1,108 @@
+// The paper's gradient descent, eq. (7): theta <- theta - eta dE/dtheta for
+// every weight and bias (biases updated by increments, NOTES.md erratum 2),
+// with E = MSE / 2 (solvers/trainer.h). Batch mode steps once per epoch on
+// the mean gradient; online mode steps after every sample, in an order
+// shuffled per epoch by a generator seeded from the initial weights (so the
+// run is a pure function of its start). N_T epochs, stop at the goal N_P;
+// a non-finite loss restores the last finite weights and stops ("diverged").
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "solvers/trainer_internal.h"
+
+namespace softik::internal {
+namespace {
+
+// FNV-1a over the bytes of the initial parameters: the shuffle seed.
+std::uint64_t HashParameters(const std::vector<double>& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (double x : p) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    for (int k = 0; k < 8; ++k) {
+      h ^= (bits >> (8 * k)) & 0xFFu;
+      h *= 1099511628211ULL;
+    }
+  }
+  return h;
+}
+
+class GdTrainer final : public Trainer {
+ public:
+  using Trainer::Trainer;
+
+  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const override {
+    const TrainerOptions& o = options();
+    const int m = o.hidden;
+    const std::size_t n_rows = data.size();
+    const double eta = o.learning_rate;
+    TrainingRun run;
+    std::vector<double>& p = *params;
+    std::vector<double> grad(p.size()), previous(p.size());
+    std::vector<std::size_t> order(n_rows);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::mt19937_64 rng(HashParameters(p) ^ o.seed);
+
+    double mse = StandardisedMse(m, p, data);
+    run.initial_mse = mse;
+    RecordLoss(0, mse, &run.loss_history);
+    run.termination = "max iterations";
+    int epoch = 0;
+    if (o.goal_mse > 0.0 && mse <= o.goal_mse) {
+      run.goal_reached = true;
+      run.termination = "goal reached";
+    }
+    while (!run.goal_reached && epoch < o.max_iterations) {
+      ++epoch;
+      previous = p;
+      if (o.gd_mode == GdMode::kBatch) {
+        // dE/dtheta = 1/(N K) sum_n sum_q e_nq d out_nq / d theta.
+        std::fill(grad.begin(), grad.end(), 0.0);
+        const double scale = 1.0 / (3.0 * static_cast<double>(n_rows));
+        for (std::size_t n = 0; n < n_rows; ++n) {
+          BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(),
+                                        data.targets[n].data(), scale, grad.data());
+        }
+        for (std::size_t k = 0; k < p.size(); ++k) p[k] -= eta * grad[k];  // eq. (7)
+      } else {
+        for (std::size_t i = n_rows; i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+        // dE_n/dtheta = 1/K sum_q e_q d out_q / d theta.
+        for (std::size_t n : order) {
+          std::fill(grad.begin(), grad.end(), 0.0);
+          BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(),
+                                        data.targets[n].data(), 1.0 / 3.0, grad.data());
+          for (std::size_t k = 0; k < p.size(); ++k) p[k] -= eta * grad[k];  // eq. (7)
+        }
+      }
+      mse = StandardisedMse(m, p, data);
+      if (!std::isfinite(mse)) {
+        p = previous;
+        mse = StandardisedMse(m, p, data);
+        --epoch;
+        run.termination = "diverged (loss not finite)";
+        break;
+      }
+      RecordLoss(epoch, mse, &run.loss_history);
+      if (o.goal_mse > 0.0 && mse <= o.goal_mse) {
+        run.goal_reached = true;
+        run.termination = "goal reached";
+      }
+    }
+    if (epoch % 10 != 0) run.loss_history.push_back(mse);
+    run.iterations = epoch;
+    run.final_mse = mse;
+    return run;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Trainer> MakeGdTrainer(const TrainerOptions& options) {
+  return std::make_unique<GdTrainer>(options);
+}
+
+}  // namespace softik::internal

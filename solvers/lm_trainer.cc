@@ -1,0 +1,107 @@
+// Ceres Levenberg-Marquardt training of the BP network: one parameter block
+// (all 7m+3 weights and biases), all 3N residuals in one cost function with
+// the analytic backpropagation Jacobian, DENSE_QR (the Jacobian is small and
+// dense: 3N x (7m+3), e.g. 324 x 94). Stops at the goal N_P (an
+// IterationCallback), at N_T iterations or at Ceres' tolerances.
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <vector>
+
+#include "solvers/bp_cost_function.h"
+#include "solvers/trainer_internal.h"
+
+namespace softik::internal {
+namespace {
+
+// Records the MSE every 10 iterations and stops the solve at the goal.
+class GoalCallback final : public ceres::IterationCallback {
+ public:
+  GoalCallback(double goal_mse, TrainingRun* run) : goal_mse_(goal_mse), run_(run) {}
+
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const double mse = 2.0 * s.cost;  // Ceres' cost is E = MSE / 2
+    if (s.iteration == 0) run_->initial_mse = mse;
+    RecordLoss(s.iteration, mse, &run_->loss_history);
+    last_recorded_ = s.iteration;
+    last_mse_ = mse;
+    if (goal_mse_ > 0.0 && mse <= goal_mse_) {
+      run_->goal_reached = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+  int last_iteration() const { return last_recorded_; }
+  double last_mse() const { return last_mse_; }
+
+ private:
+  double goal_mse_;
+  TrainingRun* run_;
+  int last_recorded_ = -1;
+  double last_mse_ = 0.0;
+};
+
+class LmTrainer final : public Trainer {
+ public:
+  using Trainer::Trainer;
+
+  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const override {
+    const TrainerOptions& o = options();
+    TrainingRun run;
+    BpResidualCost cost(&data, o.hidden);
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    problem.AddResidualBlock(&cost, nullptr, params->data());
+
+    GoalCallback callback(o.goal_mse, &run);
+    ceres::Solver::Options so;
+    so.minimizer_type = ceres::TRUST_REGION;
+    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = o.max_iterations;
+    so.function_tolerance = o.function_tolerance;
+    so.gradient_tolerance = o.gradient_tolerance;
+    so.parameter_tolerance = o.parameter_tolerance;
+    so.num_threads = 1;  // sweeps parallelise across trainings
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    so.max_solver_time_in_seconds = 1e9;
+    so.callbacks.push_back(&callback);
+    so.update_state_every_iteration = false;
+
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+
+    run.iterations = summary.iterations.empty()
+                         ? 0
+                         : static_cast<int>(summary.iterations.size()) - 1;
+    run.final_mse = 2.0 * summary.final_cost;
+    if (summary.iterations.empty()) run.initial_mse = 2.0 * summary.initial_cost;
+    // Close the history with the last iteration when it is not a multiple of 10.
+    if (callback.last_iteration() >= 0 && callback.last_iteration() % 10 != 0) {
+      run.loss_history.push_back(callback.last_mse());
+    }
+    if (!std::isfinite(run.final_mse)) {
+      run.termination = "diverged (loss not finite)";
+    } else if (run.goal_reached) {
+      run.termination = "goal reached";
+    } else if (summary.termination_type == ceres::NO_CONVERGENCE) {
+      run.termination = "max iterations";
+    } else if (summary.termination_type == ceres::CONVERGENCE) {
+      run.termination = "ceres: " + summary.message;
+    } else {
+      run.termination = "ceres failure: " + summary.message;
+    }
+    return run;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Trainer> MakeLmTrainer(const TrainerOptions& options) {
+  return std::make_unique<LmTrainer>(options);
+}
+
+}  // namespace softik::internal
