@@ -1,0 +1,73 @@
+#include "studies/drive.h"
+
+#include <limits>
+
+#include "core/csv.h"
+#include "core/error.h"
+
+namespace softik {
+
+bool DriveOptions::IsValid(std::string* error) const {
+  if (measurements_per_waypoint < 1 || measurements_per_waypoint > 1000) {
+    *error = "measurements per waypoint must be in [1, 1000]";
+    return false;
+  }
+  return true;
+}
+
+std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector<Vec3>& targets_mm,
+                          const DriveOptions& options, Progress* progress) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  if (targets_mm.empty()) throw InputError("drive: no targets");
+  const std::vector<Prediction> plan = model.PredictPath(targets_mm);
+  const PressureLimits& rig_limits = rig.limits();
+  if (options.vent_before) rig.Vent();
+  std::vector<RunRow> rows;
+  rows.reserve(targets_mm.size());
+  for (std::size_t i = 0; i < targets_mm.size(); ++i) {
+    RunRow row;
+    row.target_mm = targets_mm[i];
+    row.status = plan[i].status;
+    row.commanded_kpa = rig_limits.Clamp(plan[i].pressures_kpa);
+    if ((row.commanded_kpa - plan[i].pressures_kpa).cwiseAbs().maxCoeff() > 1e-9 &&
+        row.status == PredictionStatus::kOk) {
+      row.status = PredictionStatus::kClamped;
+    }
+    rig.SetPressures(row.commanded_kpa);
+    Vec3 sum = Vec3::Zero();
+    for (int m = 0; m < options.measurements_per_waypoint; ++m) sum += rig.MeasureTip();
+    row.measured_mm = sum / options.measurements_per_waypoint;
+    row.error_mm = (row.measured_mm - row.target_mm).norm();
+    rows.push_back(row);
+    if (progress != nullptr) progress->Tick();
+  }
+  if (options.vent_after) rig.Vent();
+  return rows;
+}
+
+std::vector<std::string> DriveComments(const InverseModel& model, const Rig& rig) {
+  return {
+      "drive model=" + std::string(model.kind()) + " name=\"" + model.name() + "\"",
+      "rig " + rig.Describe(),
+      "length_at_rest_mm=" + FormatDouble(rig.length_at_rest_mm()),
+  };
+}
+
+double LengthAtRestFromComments(const std::vector<std::string>& comments) {
+  const std::string key = "length_at_rest_mm=";
+  for (const std::string& c : comments) {
+    if (c.rfind(key, 0) == 0) {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(c.substr(key.size()), &used);
+        if (used == c.size() - key.size()) return v;
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace softik
+

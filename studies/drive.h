@@ -1,0 +1,40 @@
+// The drive loop: joins an inverse model to a rig. Targets are solved in path
+// order (InverseModel::PredictPath, so iterating models warm-start), each
+// answer is commanded through Rig::SetPressures, and the tip is measured.
+//
+//   std::vector<RunRow> run = Drive(*model, *rig, targets_mm, DriveOptions{});
+//   WriteRun("run.csv", run, DriveComments(*model, *rig));
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/progress.h"
+#include "hw/rig.h"
+#include "models/inverse_model.h"
+
+namespace softik {
+
+struct DriveOptions {
+  int measurements_per_waypoint = 1;  // tip measurements averaged at each waypoint
+  bool vent_before = true;            // start from vented chambers
+  bool vent_after = true;             // leave the rig vented
+  bool IsValid(std::string* error) const;
+};
+
+// Drives `rig` along `targets_mm`. A prediction outside the rig's own limits
+// (a model made for wider limits) is clipped to them and marked clamped, so
+// nothing above the limits is ever commanded. Ticks `progress` once per
+// waypoint when non-null.
+std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector<Vec3>& targets_mm,
+                          const DriveOptions& options, Progress* progress = nullptr);
+
+// Provenance comment lines for a run file: model, rig, length at rest.
+std::vector<std::string> DriveComments(const InverseModel& model, const Rig& rig);
+
+// The "length_at_rest_mm=..." comment DriveComments writes, read back; NaN
+// when absent.
+double LengthAtRestFromComments(const std::vector<std::string>& comments);
+
+}  // namespace softik
