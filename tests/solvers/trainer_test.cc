@@ -1,0 +1,343 @@
+// The BP trainers: options validation, the analytic cost Jacobian against
+// Ceres autodiff (templated forward pass on Jets) and GradientChecker, seeded
+// determinism, LM reaching the paper's goal, GD lowering the loss.
+#include "solvers/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <ceres/ceres.h>
+#include <ceres/gradient_checker.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.h"
+#include "solvers/bp_cost_function.h"
+#include "solvers/train_bp.h"
+#include "tests/models/bp_test_data.h"
+
+namespace softik {
+namespace {
+
+// Training rows of the paper split of the synthetic grid (p1 = 0, 80, 160).
+Pairs PaperTrain(const Pairs& grid) {
+  return Subset(grid, MakeSplit(grid, SplitKind::kPaper).train);
+}
+Pairs PaperTest(const Pairs& grid) { return Subset(grid, MakeSplit(grid, SplitKind::kPaper).test); }
+
+StandardisedData SmallData(int rows, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  StandardisedData d;
+  for (int n = 0; n < rows; ++n) {
+    d.inputs.emplace_back(u(rng), u(rng), u(rng));
+    d.targets.emplace_back(u(rng), u(rng), u(rng));
+  }
+  return d;
+}
+
+std::string Rejection(const TrainerOptions& o) {
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  return why;
+}
+
+TEST(TrainerOptions, DefaultsAreThePapersAndValid) {
+  const TrainerOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  EXPECT_EQ(o.hidden, 13);
+  EXPECT_EQ(o.learning_rate, 0.01);
+  EXPECT_EQ(o.max_iterations, 500);
+  EXPECT_EQ(o.goal_mse, 0.01);
+  EXPECT_EQ(o.solver, TrainerKind::kLevenbergMarquardt);
+}
+
+TEST(TrainerOptions, RejectsBadValuesNamingTheConstraint) {
+  TrainerOptions o;
+  o.hidden = 0;
+  EXPECT_NE(Rejection(o).find("hidden"), std::string::npos);
+  o = {};
+  o.learning_rate = -0.1;
+  EXPECT_NE(Rejection(o).find("learning rate"), std::string::npos);
+  o.learning_rate = NAN;
+  EXPECT_NE(Rejection(o).find("learning rate"), std::string::npos);
+  o = {};
+  o.max_iterations = 0;
+  EXPECT_NE(Rejection(o).find("iterations"), std::string::npos);
+  o = {};
+  o.goal_mse = -1;
+  EXPECT_NE(Rejection(o).find("goal"), std::string::npos);
+  o = {};
+  o.restarts = 0;
+  EXPECT_NE(Rejection(o).find("restarts"), std::string::npos);
+  o = {};
+  o.init_scale = 0;
+  EXPECT_NE(Rejection(o).find("init scale"), std::string::npos);
+  o = {};
+  o.function_tolerance = INFINITY;
+  EXPECT_NE(Rejection(o).find("function tolerance"), std::string::npos);
+  o = {};
+  o.num_threads = -2;
+  EXPECT_NE(Rejection(o).find("threads"), std::string::npos);
+  o = {};
+  o.hidden = -3;
+  try {
+    MakeTrainer(o);
+    ADD_FAILURE() << "MakeTrainer accepted hidden = -3";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+  }
+}
+
+TEST(TrainerOptions, ParsesNames) {
+  TrainerKind k;
+  GdMode m;
+  InitKind i;
+  EXPECT_TRUE(ParseTrainerKind("gd", &k));
+  EXPECT_EQ(k, TrainerKind::kGradientDescent);
+  EXPECT_FALSE(ParseTrainerKind("adam", &k));
+  EXPECT_TRUE(ParseGdMode("online", &m));
+  EXPECT_EQ(m, GdMode::kOnline);
+  EXPECT_FALSE(ParseGdMode("minibatch", &m));
+  EXPECT_TRUE(ParseInitKind("uniform", &i));
+  EXPECT_FALSE(ParseInitKind("zeros", &i));
+  EXPECT_EQ(ToString(TrainerKind::kLevenbergMarquardt), "lm");
+}
+
+TEST(BpResidualCost, AnalyticJacobianMatchesAutodiffOnJets) {
+  const int hidden = 7;
+  const StandardisedData data = SmallData(12, 3);
+  TrainerOptions o;
+  o.hidden = hidden;
+  const std::vector<double> p = InitialParameters(o, 0);
+  const int np = BpNumParameters(hidden);
+  const int nr = 3 * static_cast<int>(data.size());
+
+  internal::BpResidualCost analytic(&data, hidden);
+  ceres::DynamicAutoDiffCostFunction<internal::BpResidualFunctor, 8> autodiff(
+      new internal::BpResidualFunctor{&data, hidden});
+  autodiff.AddParameterBlock(np);
+  autodiff.SetNumResiduals(nr);
+
+  std::vector<double> ra(nr), rb(nr), ja(nr * np), jb(nr * np);
+  const double* params[] = {p.data()};
+  double* jas[] = {ja.data()};
+  double* jbs[] = {jb.data()};
+  ASSERT_TRUE(analytic.Evaluate(params, ra.data(), jas));
+  ASSERT_TRUE(autodiff.Evaluate(params, rb.data(), jbs));
+  for (int k = 0; k < nr; ++k) EXPECT_NEAR(ra[k], rb[k], 1e-14);
+  for (int k = 0; k < nr * np; ++k) EXPECT_NEAR(ja[k], jb[k], 1e-13) << "entry " << k;
+  // Ceres' cost is E = MSE / 2.
+  double cost = 0;
+  for (double r : ra) cost += 0.5 * r * r;
+  EXPECT_NEAR(2 * cost, StandardisedMse(hidden, p, data), 1e-14);
+}
+
+TEST(BpResidualCost, PassesCeresGradientChecker) {
+  const int hidden = 4;
+  const StandardisedData data = SmallData(6, 8);
+  TrainerOptions o;
+  o.hidden = hidden;
+  const std::vector<double> p = InitialParameters(o, 2);
+  internal::BpResidualCost cost(&data, hidden);
+  ceres::NumericDiffOptions nd;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, nd);
+  ceres::GradientChecker::ProbeResults results;
+  const double* params[] = {p.data()};
+  EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
+  EXPECT_LT(results.maximum_relative_error, 1e-7);
+}
+
+TEST(InitialParameters, SameSeedSameValuesOtherSeedOrRestartOthers) {
+  TrainerOptions o;
+  const auto a = InitialParameters(o, 0);
+  EXPECT_EQ(a, InitialParameters(o, 0));
+  EXPECT_NE(a, InitialParameters(o, 1));
+  o.seed = 2;
+  EXPECT_NE(a, InitialParameters(o, 0));
+  o.init = InitKind::kUniform;
+  for (double x : InitialParameters(o, 0)) EXPECT_LE(std::abs(x), o.init_scale);
+}
+
+TEST(LmTrainer, ReachesThePapersGoalOnTheSyntheticGrid) {
+  const Pairs grid = testing::SyntheticGrid();
+  const Pairs train = PaperTrain(grid);
+  TrainerOptions o;  // the paper's: 3-13-3, goal MSE 0.01, N_T = 500
+  TrainingSummary s;
+  const auto model = TrainBpInverse(train, o, PressureLimits{}, &s);
+  EXPECT_TRUE(s.goal_reached) << s.BriefReport();
+  EXPECT_EQ(s.termination, "goal reached");
+  EXPECT_LE(s.final_mse, 0.01);
+  EXPECT_LT(s.iterations, 500);
+  EXPECT_GT(s.initial_mse, s.final_mse);
+  EXPECT_EQ(s.num_rows, 108);
+  EXPECT_EQ(s.num_parameters, 94);
+  ASSERT_FALSE(s.loss_history.empty());
+  EXPECT_EQ(s.loss_history.front(), s.initial_mse);
+  EXPECT_EQ(s.loss_history.back(), s.final_mse);
+  EXPECT_EQ(s.loss_history.size(), static_cast<std::size_t>(s.iterations / 10 + 1 +
+                                                            (s.iterations % 10 != 0)));
+  // The model's own MSE on its training rows is the summary's.
+  EXPECT_NEAR(StandardisedMse(*model, train), s.final_mse, 1e-12);
+  EXPECT_FALSE(s.BriefReport().empty());
+  // Generalises to the held-out levels of a smooth map.
+  EXPECT_LT(StandardisedMse(*model, PaperTest(grid)), 0.05);
+}
+
+TEST(LmTrainer, StopsAtMaxIterationsWithoutAGoal) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  TrainerOptions o;
+  o.goal_mse = 0;
+  o.max_iterations = 5;
+  TrainingSummary s;
+  TrainBpInverse(train, o, PressureLimits{}, &s);
+  EXPECT_EQ(s.iterations, 5);
+  EXPECT_EQ(s.termination, "max iterations");
+  EXPECT_FALSE(s.goal_reached);
+}
+
+TEST(Training, SameSeedGivesBitIdenticalWeightsWhateverTheThreads) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  for (TrainerKind kind : {TrainerKind::kLevenbergMarquardt, TrainerKind::kGradientDescent}) {
+    TrainerOptions o;
+    o.solver = kind;
+    o.hidden = 6;
+    o.max_iterations = 20;
+    o.gd_mode = GdMode::kOnline;
+    o.restarts = 3;
+    o.seed = 42;
+    const auto a = TrainBpForward(train, o, nullptr);
+    o.num_threads = 3;
+    const auto b = TrainBpForward(train, o, nullptr);
+    EXPECT_EQ(a->network().parameters(), b->network().parameters()) << ToString(kind);
+    o.seed = 43;
+    const auto c = TrainBpForward(train, o, nullptr);
+    EXPECT_NE(a->network().parameters(), c->network().parameters()) << ToString(kind);
+  }
+}
+
+TEST(Training, RestartsKeepTheBest) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  TrainerOptions o;
+  o.hidden = 5;
+  o.max_iterations = 15;
+  o.goal_mse = 0;
+  o.restarts = 4;
+  TrainingSummary best;
+  TrainBpInverse(train, o, PressureLimits{}, &best);
+  EXPECT_EQ(best.restarts, 4);
+  for (int r = 0; r < 4; ++r) {
+    TrainerOptions one = o;
+    one.restarts = 1;
+    StandardisedData dummy;  // the single runs, reproduced from their starts
+    auto params = InitialParameters(o, r);
+    const auto trainer = MakeTrainer(one);
+    const Standardisation in = Standardisation::Of(train.tips_mm);
+    const Standardisation out = Standardisation::Of(train.pressures_kpa);
+    for (std::size_t n = 0; n < train.size(); ++n) {
+      dummy.inputs.push_back(in.Apply(train.tips_mm[n]));
+      dummy.targets.push_back(out.Apply(train.pressures_kpa[n]));
+    }
+    const TrainingRun run = trainer->Minimise(dummy, &params);
+    EXPECT_GE(run.final_mse, best.final_mse) << "restart " << r;
+    if (r == best.best_restart) {
+      EXPECT_EQ(run.final_mse, best.final_mse);
+    }
+  }
+}
+
+TEST(GdTrainer, BatchWithThePapersLearningRateLowersTheLoss) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  TrainerOptions o;
+  o.solver = TrainerKind::kGradientDescent;
+  o.learning_rate = 0.01;
+  o.max_iterations = 200;
+  TrainingSummary s;
+  TrainBpInverse(train, o, PressureLimits{}, &s);
+  EXPECT_EQ(s.iterations, 200);
+  EXPECT_EQ(s.termination, "max iterations");
+  EXPECT_LT(s.final_mse, s.initial_mse);
+  // A small step on a smooth loss: the recorded loss never rises.
+  for (std::size_t k = 1; k < s.loss_history.size(); ++k) {
+    EXPECT_LE(s.loss_history[k], s.loss_history[k - 1]) << "record " << k;
+  }
+  EXPECT_EQ(s.loss_history.size(), 21u);
+}
+
+TEST(GdTrainer, OnlineLowersTheLossFasterPerEpoch) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  TrainerOptions o;
+  o.solver = TrainerKind::kGradientDescent;
+  o.max_iterations = 50;
+  TrainingSummary batch, online;
+  TrainBpInverse(train, o, PressureLimits{}, &batch);
+  o.gd_mode = GdMode::kOnline;
+  TrainBpInverse(train, o, PressureLimits{}, &online);
+  EXPECT_EQ(online.initial_mse, batch.initial_mse);  // same start
+  EXPECT_LT(online.final_mse, online.initial_mse);
+  EXPECT_LT(online.final_mse, batch.final_mse);  // N steps per epoch instead of one
+  EXPECT_EQ(online.solver, "gd-online");
+}
+
+TEST(GdTrainer, StopsAtTheGoalAndOnDivergence) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  TrainerOptions o;
+  o.solver = TrainerKind::kGradientDescent;
+  o.gd_mode = GdMode::kOnline;
+  o.learning_rate = 0.1;
+  o.max_iterations = 5000;
+  o.goal_mse = 0.05;
+  TrainingSummary s;
+  TrainBpInverse(train, o, PressureLimits{}, &s);
+  EXPECT_TRUE(s.goal_reached) << s.BriefReport();
+  EXPECT_LE(s.final_mse, 0.05);
+  EXPECT_LT(s.iterations, 5000);
+
+  o.gd_mode = GdMode::kBatch;
+  o.learning_rate = 1e6;
+  o.goal_mse = 0.01;
+  o.max_iterations = 50;
+  const auto model = TrainBpInverse(train, o, PressureLimits{}, &s);
+  EXPECT_EQ(s.termination, "diverged (loss not finite)") << s.BriefReport();
+  for (double x : model->network().parameters()) EXPECT_TRUE(std::isfinite(x));
+  EXPECT_TRUE(std::isfinite(s.final_mse));
+}
+
+TEST(TrainBp, RejectsEmptyOrMismatchedData) {
+  Pairs empty;
+  EXPECT_THROW(TrainBpInverse(empty, TrainerOptions{}, PressureLimits{}, nullptr), Error);
+  EXPECT_THROW(TrainBpNetwork({Vec3::Zero()}, {}, TrainerOptions{}, nullptr), Error);
+  EXPECT_THROW(TrainBpNetwork({Vec3(NAN, 0, 0)}, {Vec3::Zero()}, TrainerOptions{}, nullptr),
+               Error);
+  EXPECT_THROW(TrainBpInverse(testing::SyntheticGrid(), TrainerOptions{},
+                              PressureLimits{5.0, 5.0}, nullptr),
+               Error);
+}
+
+TEST(TrainBp, ForwardModelLearnsTheTipOffTheGrid) {
+  const Pairs grid = testing::SyntheticGrid();
+  TrainerOptions o;
+  o.goal_mse = 1e-4;
+  TrainingSummary s;
+  const auto fwd = TrainBpForward(grid, o, &s);
+  EXPECT_LE(s.final_mse, 1e-4) << s.BriefReport();
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(10, 190);
+  for (int n = 0; n < 20; ++n) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    Mat3 jac;
+    const Vec3 tip = fwd->Tip(p, &jac);
+    EXPECT_LT((tip - testing::SyntheticTip(p)).norm(), 2.0) << p.transpose();  // mm
+    for (int i = 0; i < 3; ++i) {
+      Vec3 a = p, b = p;
+      a[i] += 1e-3;
+      b[i] -= 1e-3;
+      EXPECT_LT((jac.col(i) - (fwd->Tip(a) - fwd->Tip(b)) / 2e-3).norm(), 1e-6);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace softik
