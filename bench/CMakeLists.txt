@@ -1,0 +1,29 @@
+# Google Benchmark programs and the peer comparison's softik side; built in the
+# release preset, never part of ctest. Run them all with bench/run.
+
+# Inference and training benchmarks (need the models and trainers).
+if(TARGET softik::solvers)
+  add_library(softik_bench_data STATIC bench_data.cc)
+  target_link_libraries(softik_bench_data PUBLIC softik::core)
+  target_include_directories(softik_bench_data PUBLIC ${PROJECT_SOURCE_DIR})
+  softik_target_defaults(softik_bench_data)
+
+  foreach(name inference_bench train_bench)
+    add_executable(${name} ${name}.cc)
+    target_link_libraries(${name} PRIVATE softik_bench_data softik::models softik::solvers
+      benchmark::benchmark)
+    softik_target_defaults(${name})
+  endforeach()
+
+  add_executable(softik_train_bench softik_train_bench.cc)
+  target_link_libraries(softik_train_bench PRIVATE softik::solvers CLI11::CLI11
+    nlohmann_json::nlohmann_json)
+  softik_target_defaults(softik_train_bench)
+endif()
+
+if(TARGET softik::studies AND TARGET softik::solvers)
+  add_executable(sweep_bench sweep_bench.cc)
+  target_link_libraries(sweep_bench PRIVATE softik_bench_data softik::studies softik::solvers
+    benchmark::benchmark)
+  softik_target_defaults(sweep_bench)
+endif()

@@ -1,0 +1,264 @@
+"""Writes bench/README.md from the measurements bench/run leaves in a results
+directory; every figure in the README comes from those files.
+
+  /usr/bin/python3 bench/make_readme.py bench/results > bench/README.md
+
+Inputs: machine.json, {inference,train,sweep}_bench.json (Google Benchmark
+JSON with every repetition), peers.json (bench/run_peers.py), study_time.txt
+(/usr/bin/time -v of `softik study paper`).
+"""
+
+import json
+import os
+import re
+import statistics
+import sys
+
+# The targets of issue 7: (value, "<=" or ">=").
+TARGET_BP_NS = 100.0
+TARGET_ANALYTICAL_NS = 200.0
+TARGET_WARM_INVERSION_US = 50.0
+TARGET_LM_GOAL_MS = 20.0
+TARGET_SWEEP_SPEEDUP = 1.8
+TARGET_PEER_RATIO = 10.0
+
+UNIT_SCALE = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+
+
+def load(path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def fmt(x, digits=3):
+    if x is None:
+        return "n/a"
+    if x == 0 or 1e-3 <= abs(x) < 1e5:
+        return f"{x:.{digits}g}"
+    return f"{x:.{digits - 1}e}"
+
+
+def spread(values, scale=1.0):
+    """'median [min-max]' of values / scale."""
+    v = [x / scale for x in values]
+    return f"{fmt(statistics.median(v))} [{fmt(min(v))}–{fmt(max(v))}]"
+
+
+def verdict(value, target, sense, unit):
+    """'met' or the gap, computed."""
+    ok = value <= target if sense == "<=" else value >= target
+    if ok:
+        return "met"
+    if sense == "<=":
+        return f"**not met**: {fmt(value / target, 2)}x the target (+{fmt(value - target)} {unit})"
+    return f"**not met**: {fmt(value)} vs {fmt(target)} ({fmt(target - value)} short)"
+
+
+class Gbench:
+    """The repetitions of every benchmark in a Google Benchmark JSON file."""
+
+    def __init__(self, path):
+        self.runs = {}
+        self.context = {}
+        if not os.path.exists(path):
+            return
+        data = load(path)
+        self.context = data.get("context", {})
+        for b in data["benchmarks"]:
+            if b.get("run_type", "iteration") != "iteration" or b.get("error_occurred"):
+                continue
+            self.runs.setdefault(b.get("run_name", b["name"]), []).append(b)
+
+    def seconds(self, name, field="cpu_time"):
+        """Per-repetition times in seconds (field: cpu_time or real_time)."""
+        return [r[field] * UNIT_SCALE[r["time_unit"]] for r in self.runs.get(name, [])]
+
+    def counter(self, name, key):
+        return [r[key] for r in self.runs.get(name, []) if key in r]
+
+
+def benchmark_rows(inference, train, sweep):
+    """(figure, median [range], unit, target text, verdict) rows."""
+    rows = []
+
+    def add(label, values, unit, target=None, sense="<="):
+        if not values:
+            rows.append((label, "missing (benchmark did not run)", unit, "", ""))
+            return
+        med = statistics.median(values)
+        tgt = f"{sense} {fmt(target)} {unit}" if target is not None else ""
+        ver = verdict(med, target, sense, unit) if target is not None else ""
+        rows.append((label, spread(values), unit, tgt, ver))
+
+    ns, us, ms = 1e-9, 1e-6, 1e-3
+    per_query = lambda g, n: [x / ns for x in g.counter(n, "s_per_query")]  # noqa: E731
+    add("BP 3-13-3, one query", [x / ns for x in inference.seconds("BM_BpQuery")], "ns",
+        TARGET_BP_NS)
+    add("BP 3-13-3, batch of 1000, per query", per_query(inference, "BM_BpBatch1000"), "ns",
+        TARGET_BP_NS)
+    add("analytical, one query", [x / ns for x in inference.seconds("BM_AnalyticalQuery")], "ns",
+        TARGET_ANALYTICAL_NS)
+    add("analytical, batch of 1000, per query", per_query(inference, "BM_AnalyticalBatch1000"),
+        "ns", TARGET_ANALYTICAL_NS)
+    for fwd, key in (("analytical", "Analytical"), ("BP", "Bp")):
+        add(f"inversion of {fwd} forward, warm, one query",
+            [x / us for x in inference.seconds(f"BM_Inversion{key}WarmQuery")], "us",
+            TARGET_WARM_INVERSION_US)
+        add(f"inversion of {fwd} forward, warm path of 1000, per query",
+            [x * ns / us for x in per_query(inference, f"BM_Inversion{key}WarmPath1000")], "us",
+            TARGET_WARM_INVERSION_US)
+        add(f"inversion of {fwd} forward, cold, one query",
+            [x / us for x in inference.seconds(f"BM_Inversion{key}ColdQuery")], "us")
+        add(f"inversion of {fwd} forward, cold batch of 1000, per query",
+            [x * ns / us for x in per_query(inference, f"BM_Inversion{key}ColdBatch1000")], "us")
+    for name, label, target in (("BM_LmToPaperGoal", "LM 3-13-3 to the paper's goal (MSE 0.01)",
+                                 TARGET_LM_GOAL_MS),
+                                ("BM_LmToConvergence", "LM 3-13-3 to convergence", None),
+                                ("BM_Gd500", "gradient descent, 500 epochs, lr 0.01", None)):
+        it, mse = train.counter(name, "iterations"), train.counter(name, "train_mse")
+        extra = f" ({fmt(it[0])} iterations, MSE {fmt(mse[0])})" if it else ""
+        add(label + extra, [x / ms for x in train.seconds(name)], "ms", target)
+    t1 = sweep.seconds("BM_HiddenSweep/threads:1/real_time", "real_time")
+    t2 = sweep.seconds("BM_HiddenSweep/threads:2/real_time", "real_time")
+    n = sweep.counter("BM_HiddenSweep/threads:1/real_time", "trainings")
+    label = f"hidden-size sweep 3..13 ({fmt(n[0]) if n else '?'} LM trainings)"
+    add(label + ", 1 thread (wall)", [x / ms for x in t1], "ms")
+    add(label + ", 2 threads (wall)", [x / ms for x in t2], "ms")
+    ratios = [a / b for a, b in zip(t1, t2)]
+    add("sweep speed-up, 2 threads vs 1 (per repetition pair)", ratios, "x",
+        TARGET_SWEEP_SPEEDUP, ">=")
+    return rows
+
+
+def peer_section(peers):
+    lines = []
+    target = peers["target_mse"]
+    methods = peers["methods"]
+    lines.append(f"Same data ({peers['data']}), paper split (108 train / 108 test pairs), z-score "
+                 "standardisation with the training rows' statistics, 3-13-3 logistic network, "
+                 f"seed {peers['seed']}; {peers['rounds']} rounds, methods in rotated order each "
+                 "round, each process one thread, one warm-up fit then one timed fit "
+                 "(in-process, imports and start-up excluded).")
+    lines.append("")
+    lines.append("Loss, the same for all: **training MSE on the standardised outputs**, mean over "
+                 "the 108 rows and 3 outputs of (prediction − target)². Test R² is CLI.md's (mean "
+                 "over the three chambers) and MAPE excludes 0 kPa targets, both on the 108 test "
+                 "rows in kPa with predictions clipped to 0:200 kPa.")
+    lines.append("")
+    lines.append(f"Target loss: **MSE {fmt(target, 4)}**, the final loss of the best peer "
+                 f"({peers['best_peer']}).")
+    lines.append("")
+    lines.append("| method | training time, s: median [min–max] | iterations | training MSE | "
+                 "test R² | test MAPE % | time to MSE target, s: median [min–max] |")
+    lines.append("|---|---|---|---|---|---|---|")
+    for name, m in methods.items():
+        ttt = m.get("time_to_target_s")
+        ttt_text = spread(ttt) if ttt else ("not reached" if "time_to_target_s" in m else "")
+        if name.endswith("@target"):
+            name = name.replace("@target", ", goal = target")
+            ttt_text = spread(ttt) if ttt else "not reached"
+        lines.append(f"| {name} | {spread(m['seconds'])} | {m['iterations']} | "
+                     f"{fmt(m['train_mse'], 4)} | {fmt(m['test_r2'], 4)} | "
+                     f"{fmt(m['test_mape_pct'])} | {ttt_text} |")
+    lines.append("")
+    # The verdict: softik LM's time to the target vs the fastest peer's.
+    peer_ttt = {n: statistics.median(m["time_to_target_s"]) for n, m in methods.items()
+                if not n.startswith("softik") and m.get("time_to_target_s")}
+    lm = methods.get("softik-lm@target", {})
+    if peer_ttt and lm.get("time_to_target_s"):
+        fastest = min(peer_ttt, key=peer_ttt.get)
+        lm_t = statistics.median(lm["time_to_target_s"])
+        ratio = peer_ttt[fastest] / lm_t
+        r2_ok = lm["test_r2"] >= methods[fastest]["test_r2"]
+        ver = verdict(ratio, TARGET_PEER_RATIO, ">=", "x")
+        lines.append(f"| figure | value | target | verdict |")
+        lines.append("|---|---|---|---|")
+        lines.append(f"| softik LM time to MSE {fmt(target, 4)} vs the fastest peer "
+                     f"({fastest}, {fmt(peer_ttt[fastest])} s) | {fmt(ratio)}x sooner "
+                     f"({fmt(lm_t)} s) | >= {fmt(TARGET_PEER_RATIO)}x | {ver} |")
+        lines.append(f"| test R² there: softik LM vs {fastest} | {fmt(lm['test_r2'], 4)} vs "
+                     f"{fmt(methods[fastest]['test_r2'], 4)} | equal or better | "
+                     f"{'met' if r2_ok else '**not met**: ' + fmt(methods[fastest]['test_r2'] - lm['test_r2'], 3) + ' lower'} |")
+    else:
+        lines.append("Verdict: softik LM or no peer reached the target loss; no ratio to report.")
+    return lines
+
+
+def memory_section(path):
+    if not os.path.exists(path):
+        return ["`softik study paper` was not measured (study_time.txt missing)."]
+    text = open(path, encoding="utf-8").read()
+    rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", text)
+    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (\S+)", text)
+    status = re.search(r"Exit status: (\d+)", text)
+    lines = ["| figure | value |", "|---|---|"]
+    lines.append(f"| peak resident memory of `softik study paper` | "
+                 f"{fmt(int(rss.group(1)) / 1024.0) if rss else 'n/a'} MiB |")
+    lines.append(f"| its wall time (one run, m:ss) | {wall.group(1) if wall else 'n/a'} |")
+    lines.append(f"| its exit status | {status.group(1) if status else 'n/a'} |")
+    return lines
+
+
+def main():
+    results = sys.argv[1]
+    machine = load(os.path.join(results, "machine.json"))
+    inference = Gbench(os.path.join(results, "inference_bench.json"))
+    train = Gbench(os.path.join(results, "train_bench.json"))
+    sweep = Gbench(os.path.join(results, "sweep_bench.json"))
+    out = []
+    out.append("# softik benchmarks")
+    out.append("")
+    out.append("Generated by `bench/run` from the measurements in `bench/results/`; do not edit "
+               "by hand (rerun `bench/run`).")
+    out.append("")
+    out.append(f"- Machine: {machine['cpu']}, {machine['cores']} cores, {machine['os']}")
+    out.append(f"- Date: {machine['date_start']} to {machine['date_end']}; softik "
+               f"{machine['revision']}, {machine['compiler']}, release preset")
+    out.append(f"- Load average (1, 5, 15 min) at start: {machine['loadavg_start']}; at end: "
+               f"{machine['loadavg_end']}. The machine is shared: a load near or above the core "
+               "count means other work competed for the CPU, so times are inflated; CPU time "
+               "(not wall time) is reported where a benchmark runs on one thread.")
+    reps = machine.get("repetitions")
+    out.append("")
+    out.append("## Google Benchmark programs")
+    out.append("")
+    out.append(f"{reps} repetitions each; median [min–max] over repetitions; CPU time per "
+               "query or training (the sweep: wall time). Data: the simulated rig's grid, "
+               "`softik collect grid --seed 7`, paper split.")
+    out.append("")
+    out.append("| figure | median [min–max] | unit | target | verdict |")
+    out.append("|---|---|---|---|---|")
+    for label, value, unit, target, ver in benchmark_rows(inference, train, sweep):
+        out.append(f"| {label} | {value} | {unit} | {target} | {ver} |")
+    out.append("")
+    out.append("## softik against scikit-learn and PyTorch")
+    out.append("")
+    peers_path = os.path.join(results, "peers.json")
+    if os.path.exists(peers_path):
+        out.extend(peer_section(load(peers_path)))
+    else:
+        out.append("The peer comparison did not run (peers.json missing).")
+    out.append("")
+    out.append("## Memory")
+    out.append("")
+    out.extend(memory_section(os.path.join(results, "study_time.txt")))
+    out.append("")
+    out.append("## How it is measured")
+    out.append("")
+    out.append("- `bench/run` builds the release preset (`scripts/setup release`), writes the "
+               "samples file, runs `inference_bench`, `train_bench` and `sweep_bench` with "
+               "`--benchmark_repetitions`, then `bench/run_peers.py`, then `/usr/bin/time -v "
+               "softik study paper`, and regenerates this file with `bench/make_readme.py`.")
+    out.append("- Peer settings: sklearn MLPRegressor lbfgs (max_iter 2000, defaults otherwise) "
+               "and adam (lr 0.01, 500 full-batch epochs), alpha 0; PyTorch float64 LBFGS "
+               "(strong Wolfe, max_iter 2000) and SGD (lr 0.01, 500 full-batch epochs) on MSE/2; "
+               "softik LM (Ceres, to convergence or at most 2000 iterations; with the goal set "
+               "to the target) and GD (lr 0.01, 500 epochs). A peer's time to the target is read "
+               "from its own loss trajectory, timestamped at every loss evaluation or epoch; "
+               "softik's is the training time with the goal set to the target.")
+    out.append("")
+    sys.stdout.write("\n".join(out))
+
+
+if __name__ == "__main__":
+    main()
