@@ -1,0 +1,30 @@
+// The sweeps' training callback for the BP inverse network: each
+// SweepRunSpec becomes TrainerOptions (solvers/trainer.h) seeded from the
+// spec, trained single-threaded with TrainBpInverse, so a sweep can run many
+// trainings in parallel and stay byte-reproducible.
+//
+//   TrainCallback train = MakeBpTrainCallback(BpTrainSettings{}, limits);
+//   auto results = RunSweep(specs, data, train, threads);
+#pragma once
+
+#include <string>
+
+#include "core/types.h"
+#include "studies/sweep.h"
+
+namespace softik {
+
+struct BpTrainSettings {
+  int max_iterations = 500;  // N_T: LM iterations or GD epochs (the paper: 500)
+  double goal_mse = 0.01;    // N_P on the standardised training MSE (the paper: 0.01)
+  std::string gd_mode = "batch";  // "batch" or "online"
+  int restarts = 1;          // random initialisations per training
+  bool IsValid(std::string* error) const;
+  // The settings as a JSON object text, for provenance.
+  std::string ToJsonString() const;
+};
+
+// Throws an input Error for invalid settings.
+TrainCallback MakeBpTrainCallback(const BpTrainSettings& settings, const PressureLimits& limits);
+
+}  // namespace softik
