@@ -33,7 +33,9 @@ def load(path):
 def fmt(x, digits=3):
     if x is None:
         return "n/a"
-    if x == 0 or 1e-3 <= abs(x) < 1e5:
+    if 10 ** (digits - 1) <= abs(x) < 1e7:
+        return f"{x:.0f}"
+    if x == 0 or 1e-3 <= abs(x):
         return f"{x:.{digits}g}"
     return f"{x:.{digits - 1}e}"
 
@@ -118,6 +120,10 @@ def benchmark_rows(inference, train, sweep):
         it, mse = train.counter(name, "iterations"), train.counter(name, "train_mse")
         extra = f" ({fmt(it[0])} iterations, MSE {fmt(mse[0])})" if it else ""
         add(label + extra, [x / ms for x in train.seconds(name)], "ms", target)
+    conv_s, conv_it = train.seconds("BM_LmToConvergence"), train.counter("BM_LmToConvergence",
+                                                                         "iterations")
+    add("LM 3-13-3, time per iteration (to convergence)",
+        [t / ms / it for t, it in zip(conv_s, conv_it) if it > 0], "ms")
     t1 = sweep.seconds("BM_HiddenSweep/threads:1/real_time", "real_time")
     t2 = sweep.seconds("BM_HiddenSweep/threads:2/real_time", "real_time")
     n = sweep.counter("BM_HiddenSweep/threads:1/real_time", "trainings")
@@ -170,11 +176,15 @@ def peer_section(peers):
         lm_t = statistics.median(lm["time_to_target_s"])
         ratio = peer_ttt[fastest] / lm_t
         r2_ok = lm["test_r2"] >= methods[fastest]["test_r2"]
-        ver = verdict(ratio, TARGET_PEER_RATIO, ">=", "x")
+        if ratio >= TARGET_PEER_RATIO:
+            ver = "met"
+        else:
+            ver = (f"**not met**: {fmt(TARGET_PEER_RATIO / ratio)}x short of the target")
+        speed = (f"{fmt(ratio)}x sooner" if ratio >= 1 else f"{fmt(1 / ratio)}x later")
         lines.append(f"| figure | value | target | verdict |")
         lines.append("|---|---|---|---|")
         lines.append(f"| softik LM time to MSE {fmt(target, 4)} vs the fastest peer "
-                     f"({fastest}, {fmt(peer_ttt[fastest])} s) | {fmt(ratio)}x sooner "
+                     f"({fastest}, {fmt(peer_ttt[fastest])} s) | {speed} "
                      f"({fmt(lm_t)} s) | >= {fmt(TARGET_PEER_RATIO)}x | {ver} |")
         lines.append(f"| test R² there: softik LM vs {fastest} | {fmt(lm['test_r2'], 4)} vs "
                      f"{fmt(methods[fastest]['test_r2'], 4)} | equal or better | "
