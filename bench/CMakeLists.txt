@@ -23,7 +23,7 @@ endif()
 
 if(TARGET softik::studies AND TARGET softik::solvers)
   add_executable(sweep_bench sweep_bench.cc)
-  target_link_libraries(sweep_bench PRIVATE softik_bench_data softik::studies softik::solvers
+  target_link_libraries(sweep_bench PRIVATE softik_bench_data softik::studies
     benchmark::benchmark)
   softik_target_defaults(sweep_bench)
 endif()
