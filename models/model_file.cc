@@ -10,6 +10,8 @@
 #include "core/version.h"
 #include "models/analytical_model.h"
 #include "models/bp_model.h"
+#include "models/ensemble_model.h"
+#include "models/hysteresis_model.h"
 #include "models/inversion_model.h"
 
 namespace softik {
@@ -34,6 +36,14 @@ const std::map<std::string, Loader>& Loaders() {
            -> std::unique_ptr<InverseModel> {
          return InversionModel::FromBody(body, limits, path);
        }},
+      {"bp-hysteresis",
+       [](const nlohmann::json& body, const PressureLimits& limits, const std::string& path)
+           -> std::unique_ptr<InverseModel> {
+         return HysteresisModel::FromBody(body, limits, path);
+       }},
+      {"ensemble",
+       [](const nlohmann::json& body, const PressureLimits& limits, const std::string& path)
+           -> std::unique_ptr<InverseModel> { return EnsembleModel::FromBody(body, limits, path); }},
   };
   return loaders;
 }
