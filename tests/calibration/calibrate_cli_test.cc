@@ -1,0 +1,183 @@
+// `softik calibrate` and `softik train --model inversion` as a user runs them:
+// a generated elongation run calibrates to the law that made it, the model
+// file loads in predict, and bad input exits 2 naming file:line:col while
+// writing nothing.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/dataset.h"
+#include "models/analytical_model.h"
+#include "models/model_file.h"
+#include "test_util.h"
+
+namespace softik {
+namespace {
+
+using testing::RunSoftik;
+using testing::ScratchDir;
+using testing::WriteText;
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+// An elongation run by the paper's law (k = 2.128 MPa^-1), the marker `cap_mm`
+// beyond the chambers' ends.
+std::string ElongationCsv(double l0_mm, double cap_mm) {
+  AnalyticalParameters law;
+  law.l0_mm = l0_mm;
+  std::string s = "# source: test law k=2.128\np1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm,rep\n";
+  for (int rep = 0; rep < 2; ++rep) {
+    for (int p = 0; p <= 200; p += 20) {
+      const double z = AnalyticalLengthMm(law, p) + cap_mm;
+      s += Num(p) + "," + Num(p) + "," + Num(p) + ",0,0," + Num(z) + "," + std::to_string(rep) +
+           "\n";
+    }
+  }
+  return s;
+}
+
+TEST(CalibrateCli, RecoversTheLawAndWritesALoadableModel) {
+  ScratchDir dir;
+  WriteText(dir / "elong.csv", ElongationCsv(210.0, 0.0));
+  const auto r = RunSoftik("calibrate --data elong.csv --out a.json --json --curve fig9.csv",
+                           dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key :
+       {"k_per_mpa", "k_stderr", "l0_mm", "l0_stderr", "mu0_mpa", "rms_residual_kpa", "n"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_NEAR(j["k_per_mpa"].get<double>(), 2.128, 2.128e-3);
+  EXPECT_NEAR(j["l0_mm"].get<double>(), 210.0, 0.21);
+  EXPECT_EQ(j["n"].get<int>(), 22);
+  EXPECT_LT(j["rms_residual_kpa"].get<double>(), 1e-3);
+  // mu0 by eq. (22) with the nominal rig's areas.
+  const AnalyticalParameters nominal;
+  EXPECT_NEAR(j["mu0_mpa"].get<double>(),
+              nominal.chamber_area_mm2 / (j["k_per_mpa"].get<double>() * nominal.projected_area_mm2),
+              1e-9);
+
+  const LoadedModel m = LoadModel(dir / "a.json");
+  EXPECT_EQ(m.model->kind(), "analytical");
+  const std::string fig9 = testing::ReadText(dir / "fig9.csv");
+  EXPECT_NE(fig9.find("series,pressure_kpa,length_mm"), std::string::npos);
+  EXPECT_NE(fig9.find("fit,"), std::string::npos);
+
+  // predict loads it through the one interface.
+  WriteText(dir / "t.csv", "x_mm,y_mm,z_mm\n0,-10,215\n0,0,400\n");
+  const auto p = RunSoftik("predict --model a.json --targets t.csv --out p.csv", dir.path());
+  ASSERT_EQ(p.status, 0) << p.err;
+  const auto rows = ReadPredictions(dir / "p.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].prediction.status, PredictionStatus::kOk);
+  EXPECT_EQ(rows[1].prediction.status, PredictionStatus::kClamped);
+}
+
+TEST(CalibrateCli, HumanReadableWithStandardErrorsAndTheCap) {
+  ScratchDir dir;
+  WriteText(dir / "elong.csv", ElongationCsv(190.0, 20.0));
+  const auto r = RunSoftik("calibrate --data elong.csv --out a.json --cap-mm 20", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("k   = 2.128"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("+-"), std::string::npos);
+  EXPECT_NE(r.out.find("rms residual"), std::string::npos);
+  const LoadedModel m = LoadModel(dir / "a.json");
+  const auto& a = dynamic_cast<const AnalyticalInverseModel&>(*m.model);
+  EXPECT_NEAR(a.parameters().l0_mm, 190.0, 1e-3);
+  EXPECT_EQ(a.parameters().cap_mm, 20.0);
+}
+
+TEST(CalibrateCli, BadInputExitsTwoNamingTheFileAndWritesNothing) {
+  ScratchDir dir;
+  std::string text = ElongationCsv(210.0, 0.0);
+  // Line 4 (after the comment and the header, the 2nd data row): column 6 not a number.
+  const auto line4 = text.find('\n', text.find('\n', text.find('\n') + 1) + 1) + 1;
+  const auto z = text.find(",0,0,", line4) + 5;
+  text.replace(z, text.find(',', z) - z, "abc");
+  WriteText(dir / "bad.csv", text);
+  const std::size_t before = dir.FileCount();
+  auto r = RunSoftik("calibrate --data bad.csv --out a.json", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("softik: error: bad.csv:4:"), std::string::npos) << r.err;
+  EXPECT_EQ(dir.FileCount(), before);
+
+  // Not an elongation run: chamber pressures differ.
+  WriteText(dir / "grid.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,210\n40,0,0,0,-5,211\n");
+  r = RunSoftik("calibrate --data grid.csv --out a.json", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("grid.csv:3"), std::string::npos) << r.err;
+
+  // Too few rows, a missing file, bad options.
+  WriteText(dir / "short.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,210\n20,20,20,0,0,212\n");
+  EXPECT_EQ(RunSoftik("calibrate --data short.csv --out a.json", dir.path()).status, 2);
+  EXPECT_EQ(RunSoftik("calibrate --data none.csv --out a.json", dir.path()).status, 2);
+  WriteText(dir / "elong.csv", ElongationCsv(210.0, 0.0));
+  EXPECT_EQ(RunSoftik("calibrate --data elong.csv --out a.json --loss l7", dir.path()).status, 2);
+  EXPECT_EQ(RunSoftik("calibrate --data elong.csv --out a.json --limits 5:1", dir.path()).status, 2);
+  EXPECT_EQ(RunSoftik("calibrate --data elong.csv --out a.json --cap-mm -1", dir.path()).status, 2);
+  EXPECT_EQ(RunSoftik("calibrate --data elong.csv", dir.path()).status, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.json"));
+}
+
+// Samples pressures -> tip from the analytical law on a 0..200 step 40 grid.
+std::string GridCsv() {
+  AnalyticalParameters law;
+  std::string s = "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n";
+  for (int a = 0; a <= 200; a += 40)
+    for (int b = 0; b <= 200; b += 40)
+      for (int c = 0; c <= 200; c += 40) {
+        const Vec3 tip = AnalyticalTipMm(law, Vec3(a, b, c));
+        s += std::to_string(a) + "," + std::to_string(b) + "," + std::to_string(c) + "," +
+             Num(tip.x()) + "," + Num(tip.y()) + "," + Num(tip.z()) + "\n";
+      }
+  return s;
+}
+
+TEST(TrainInversionCli, AnalyticalForwardFromACalibration) {
+  ScratchDir dir;
+  WriteText(dir / "elong.csv", ElongationCsv(210.0, 0.0));
+  WriteText(dir / "grid.csv", GridCsv());
+  ASSERT_EQ(RunSoftik("calibrate --data elong.csv --out a.json", dir.path()).status, 0);
+  const auto r = RunSoftik(
+      "train --data grid.csv --model inversion --forward analytical --calibration a.json "
+      "--out inv.json --json",
+      dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "inversion");
+  for (const char* key : {"iterations", "train_loss", "seconds", "termination"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_LT(j["forward_rms_test_mm"].get<double>(), 1e-3);
+  const auto e = RunSoftik("evaluate --model inv.json --data grid.csv --json", dir.path());
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ej = nlohmann::json::parse(e.out);
+  EXPECT_LT(ej["rmse_kpa"].get<double>(), 0.01);
+
+  // --forward analytical needs a calibration of kind analytical.
+  EXPECT_EQ(RunSoftik("train --data grid.csv --model inversion --forward analytical --out x.json",
+                      dir.path())
+                .status,
+            2);
+  const auto wrong = RunSoftik(
+      "train --data grid.csv --model inversion --forward analytical --calibration inv.json "
+      "--out x.json",
+      dir.path());
+  EXPECT_EQ(wrong.status, 2);
+  EXPECT_NE(wrong.err.find("inv.json"), std::string::npos);
+  EXPECT_EQ(RunSoftik("train --data grid.csv --model inversion --forward nn --out x.json",
+                      dir.path())
+                .status,
+            2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
+}
+
+}  // namespace
+}  // namespace softik
