@@ -1,5 +1,6 @@
-add_executable(softik main.cc cli_common.cc)
-target_link_libraries(softik PRIVATE softik::core softik::models softik::hw
+add_executable(softik main.cc cli_common.cc commands_study.cc commands_collect.cc commands_model.cc
+  commands_calibrate.cc commands_inversion.cc)
+target_link_libraries(softik PRIVATE softik::studies softik::core softik::models softik::solvers softik::calibration softik::hw
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 softik_target_defaults(softik)
 install(TARGETS softik RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

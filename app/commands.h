@@ -7,4 +7,16 @@
 
 namespace softik::app {
 
+// train, predict, evaluate (app/commands_model.cc).
+void RegisterModelCommands(CLI::App& app);
+
+// calibrate (app/commands_calibrate.cc).
+void RegisterCalibrateCommand(CLI::App& app);
+
+// collect elongation|grid (app/commands_collect.cc).
+void RegisterCollectCommands(CLI::App& app);
+
+// trajectory figure8, drive, sweep hidden|lr, study paper (app/commands_study.cc).
+void RegisterStudyCommands(CLI::App& app);
+
 }  // namespace softik::app

@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
                                         softik::GitRevision() + ")");
   app.require_subcommand(1);
   app.fallthrough(false);
+  softik::app::RegisterCalibrateCommand(app);
+  softik::app::RegisterModelCommands(app);
+  softik::app::RegisterCollectCommands(app);
+  softik::app::RegisterStudyCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -119,12 +119,28 @@ Vec3 BpNetwork::EvaluateStandardised(const Vec3& z_input) const {
 
 Vec3 BpNetwork::Evaluate(const Vec3& input, Mat3* jacobian) const {
   const Vec3 z = input_.Apply(input);
-  if (jacobian != nullptr) {
-    // d raw_out / d raw_in = diag(sd_out) J_std diag(1 / sd_in).
-    const Mat3 js = StandardisedInputJacobian(hidden_, params_.data(), z.data());
-    *jacobian = output_.stddev.asDiagonal() * js * input_.stddev.cwiseInverse().asDiagonal();
+  if (jacobian == nullptr) return output_.Invert(EvaluateStandardised(z));
+  // Output and input Jacobian in one sweep over the hidden layer.
+  const int m = hidden_;
+  const double* v = params_.data() + BpOffsetV(m);
+  const double* b = params_.data() + BpOffsetB(m);
+  const double* w = params_.data() + BpOffsetW(m);
+  const double* beta = params_.data() + BpOffsetBeta(m);
+  Vec3 out(beta[0], beta[1], beta[2]);
+  Mat3 js = Mat3::Zero();
+  for (int j = 0; j < m; ++j) {
+    const double a = v[3 * j] * z[0] + v[3 * j + 1] * z[1] + v[3 * j + 2] * z[2] + b[j];
+    const double y = BpSigmoid(a);
+    const double dy = y * (1.0 - y);
+    for (int q = 0; q < 3; ++q) {
+      out[q] += w[q * m + j] * y;
+      const double g = w[q * m + j] * dy;
+      for (int i = 0; i < 3; ++i) js(q, i) += g * v[3 * j + i];
+    }
   }
-  return output_.Invert(EvaluateStandardised(z));
+  // d raw_out / d raw_in = diag(sd_out) J_std diag(1 / sd_in).
+  *jacobian = output_.stddev.asDiagonal() * js * input_.stddev.cwiseInverse().asDiagonal();
+  return output_.Invert(out);
 }
 
 void BpNetwork::EvaluateWithParameterJacobian(int hidden, const double* params,

@@ -1,0 +1,279 @@
+// `softik train`, `softik predict` and `softik evaluate` (CLI.md): parse,
+// call the libraries, print. Training dispatches on --model (TrainKinds);
+// predict and evaluate work on every model kind through LoadModel.
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "app/cli_common.h"
+#include "app/commands.h"
+#include "app/train_command.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/metrics.h"
+#include "core/parallel.h"
+#include "core/version.h"
+#include "models/model_file.h"
+#include "solvers/train_bp.h"
+
+namespace softik::app {
+namespace {
+
+using TrainFn = std::function<TrainOutcome(const TrainArgs&)>;
+
+// Every --model kind `softik train` can make.
+const std::map<std::string, TrainFn>& TrainKinds() {
+  static const std::map<std::string, TrainFn> kinds = {
+      {"bp", &TrainBp},
+      {"inversion", &TrainInversion},
+  };
+  return kinds;
+}
+
+std::string KindList() {
+  std::string s;
+  for (const auto& [name, fn] : TrainKinds()) s += (s.empty() ? "" : "|") + name;
+  return s;
+}
+
+void RunTrain(const TrainArgs& args) {
+  const auto it = TrainKinds().find(args.model);
+  if (it == TrainKinds().end()) {
+    throw InputError("--model: unknown kind '" + args.model + "' (expected " + KindList() + ")");
+  }
+  const TrainOutcome outcome = it->second(args);
+  if (args.json) {
+    PrintJson(outcome.json);
+  } else {
+    std::cout << outcome.text;
+  }
+}
+
+// Every target has a time: the targets are a path (warm starts help).
+bool IsPath(const std::vector<Target>& targets) {
+  for (const auto& t : targets) {
+    if (!t.t_s.has_value()) return false;
+  }
+  return !targets.empty();
+}
+
+struct PredictArgs {
+  std::string model_path, targets_path, out_path;
+  bool independent = false;
+};
+
+void RunPredict(const PredictArgs& args) {
+  const LoadedModel loaded = LoadModel(args.model_path);
+  const std::vector<Target> targets = ReadTargets(args.targets_path);
+  std::vector<Vec3> tips;
+  tips.reserve(targets.size());
+  for (const auto& t : targets) tips.push_back(t.tip_mm);
+  const bool path = !args.independent && IsPath(targets);
+  const std::vector<Prediction> predictions =
+      path ? loaded.model->PredictPath(tips) : loaded.model->PredictBatch(tips);
+  std::vector<PredictionRow> rows(targets.size());
+  int clamped = 0, unreachable = 0;
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    rows[i] = {targets[i], predictions[i]};
+    clamped += predictions[i].status == PredictionStatus::kClamped;
+    unreachable += predictions[i].status == PredictionStatus::kUnreachable;
+  }
+  WritePredictions(args.out_path, rows,
+                   {"softik " + std::string(kVersion) + " predict",
+                    "model: " + args.model_path + " kind=" + std::string(loaded.model->kind()) +
+                        " name=" + loaded.model->name() +
+                        " limits=" + loaded.model->limits().ToString(),
+                    std::string("targets: ") + args.targets_path +
+                        (path ? " (path, warm-started)" : " (independent)")});
+  std::cout << "wrote " << rows.size() << " predictions to " << args.out_path << " ("
+            << clamped << " clamped, " << unreachable << " unreachable)\n";
+}
+
+struct EvaluateArgs {
+  std::string model_path, data_path, split = "paper";
+  bool json = false;
+};
+
+void RunEvaluate(const EvaluateArgs& args) {
+  const SplitKind split_kind = ParseSplit(args.split);
+  const LoadedModel loaded = LoadModel(args.model_path);
+  const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
+  const Split split = MakeSplit(pairs, split_kind);
+  const Pairs test = Subset(pairs, split.test);
+  const std::vector<Prediction> predictions = loaded.model->PredictBatch(test.tips_mm);
+  std::vector<Vec3> predicted;
+  predicted.reserve(predictions.size());
+  int clamped = 0, unreachable = 0;
+  for (const auto& p : predictions) {
+    predicted.push_back(p.pressures_kpa);
+    clamped += p.status == PredictionStatus::kClamped;
+    unreachable += p.status == PredictionStatus::kUnreachable;
+  }
+  const PressureMetrics m =
+      ComputePressureMetrics(predicted, test.pressures_kpa, loaded.model->limits());
+  if (args.json) {
+    nlohmann::ordered_json j;
+    j["n_pairs"] = m.n_pairs;
+    j["mape_pct"] = JsonDouble(m.mape_pct);
+    j["n_zero_excluded"] = m.n_zero_excluded;
+    j["max_ape_pct"] = JsonDouble(m.max_ape_pct);
+    j["r2"] = JsonDouble(m.r2);
+    j["rmse_kpa"] = JsonDouble(m.rmse_kpa);
+    j["rmse_pct_span"] = JsonDouble(m.rmse_pct_span);
+    j["kind"] = std::string(loaded.model->kind());
+    j["name"] = loaded.model->name();
+    j["split"] = std::string(ToString(split_kind));
+    j["n_rows"] = test.size();
+    j["n_clamped"] = clamped;
+    j["n_unreachable"] = unreachable;
+    PrintJson(j);
+    return;
+  }
+  std::printf("%s on %zu test rows of %s (split %s)\n", loaded.model->name().c_str(), test.size(),
+              args.data_path.c_str(), std::string(ToString(split_kind)).c_str());
+  std::printf("  MAPE     %.3f %% (%d pairs with 0 kPa excluded)\n", m.mape_pct,
+              m.n_zero_excluded);
+  std::printf("  max APE  %.3f %%\n", m.max_ape_pct);
+  std::printf("  R^2      %.5f\n", m.r2);
+  std::printf("  RMSE     %.3f kPa (%.3f %% of the %s kPa span)\n", m.rmse_kpa, m.rmse_pct_span,
+              loaded.model->limits().ToString().c_str());
+  std::printf("  status   %d clamped, %d unreachable of %zu\n", clamped, unreachable,
+              test.size());
+}
+
+}  // namespace
+
+TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
+  TrainerOptions o;
+  o.hidden = args.hidden;
+  if (!ParseTrainerKind(args.solver, &o.solver)) {
+    throw InputError("--solver: unknown solver '" + args.solver + "' (expected lm|gd)");
+  }
+  if (!ParseGdMode(args.gd_mode, &o.gd_mode)) {
+    throw InputError("--gd-mode: unknown mode '" + args.gd_mode + "' (expected batch|online)");
+  }
+  o.learning_rate = args.learning_rate;
+  o.max_iterations = args.epochs;
+  o.goal_mse = args.goal;
+  o.seed = args.seed;
+  o.restarts = args.restarts;
+  o.num_threads = args.threads;
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("train: " + why);
+  return o;
+}
+
+TrainOutcome TrainBp(const TrainArgs& args) {
+  const TrainerOptions options = MakeTrainerOptions(args);
+  const PressureLimits limits = ParseLimits(args.limits);
+  const SplitKind split_kind = ParseSplit(args.split);
+  const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
+  const Split split = MakeSplit(pairs, split_kind);
+  const Pairs train = Subset(pairs, split.train);
+
+  TrainingSummary s;
+  const auto model = TrainBpInverse(train, options, limits, &s);
+  const double test_mse = StandardisedMse(*model, Subset(pairs, split.test));
+
+  Provenance prov;
+  prov.data_path = args.data_path;
+  prov.data_sha256 = Sha256OfFile(args.data_path);
+  nlohmann::ordered_json opts = nlohmann::ordered_json::parse(options.ToJsonString());
+  opts["split"] = std::string(ToString(split_kind));
+  opts["limits"] = limits.ToString();
+  prov.options_json = opts.dump();
+  prov.seed = args.seed;
+  SaveModel(args.out_path, *model, prov);
+
+  TrainOutcome out;
+  auto& j = out.json;
+  j["kind"] = "bp";
+  j["iterations"] = s.iterations;
+  j["train_loss"] = JsonDouble(s.final_mse);
+  j["seconds"] = s.seconds;
+  j["termination"] = s.termination;
+  j["goal_reached"] = s.goal_reached;
+  j["solver"] = s.solver;
+  j["hidden"] = s.hidden;
+  j["goal"] = options.goal_mse;
+  j["initial_loss"] = JsonDouble(s.initial_mse);
+  j["test_loss"] = JsonDouble(test_mse);
+  j["n_train"] = train.size();
+  j["n_test"] = split.test.size();
+  j["restarts"] = s.restarts;
+  j["best_restart"] = s.best_restart;
+  j["restarts_reaching_goal"] = s.restarts_reaching_goal;
+  j["total_iterations"] = s.total_iterations;
+  nlohmann::ordered_json history = nlohmann::ordered_json::array();
+  for (double x : s.loss_history) history.push_back(JsonDouble(x));
+  j["loss_every_10"] = history;
+  j["out"] = args.out_path;
+  std::ostringstream text;
+  text << s.BriefReport() << "\n"
+       << "train MSE " << s.final_mse << ", test MSE " << test_mse
+       << " (standardised outputs, " << train.size() << " train / " << split.test.size()
+       << " test rows)\n"
+       << "wrote " << args.out_path << "\n";
+  out.text = text.str();
+  return out;
+}
+
+void RegisterModelCommands(CLI::App& app) {
+  {
+    auto args = std::make_shared<TrainArgs>();
+    CLI::App* cmd = app.add_subcommand("train", "train a model from samples (bp, inversion)");
+    cmd->add_option("--data", args->data_path, "samples.csv (pressures -> tip)")->required();
+    cmd->add_option("--model", args->model, "model kind: bp|inversion")->capture_default_str();
+    cmd->add_option("--out", args->out_path, "model file to write")->required();
+    cmd->add_option("--hidden", args->hidden, "hidden neurons m of the 3-m-3 network")
+        ->capture_default_str();
+    cmd->add_option("--solver", args->solver, "lm (Ceres Levenberg-Marquardt) | gd (eq. 7)")
+        ->capture_default_str();
+    cmd->add_option("--lr", args->learning_rate, "learning rate eta (gd)")->capture_default_str();
+    cmd->add_option("--epochs", args->epochs, "N_T: max LM iterations or GD epochs")
+        ->capture_default_str();
+    cmd->add_option("--goal", args->goal, "N_P: stop at this training MSE (standardised)")
+        ->capture_default_str();
+    cmd->add_option("--gd-mode", args->gd_mode, "gd: batch | online (per sample)")
+        ->capture_default_str();
+    cmd->add_option("--restarts", args->restarts, "random initialisations; the best is kept")
+        ->capture_default_str();
+    cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
+    cmd->add_option("--forward", args->forward, "inversion: forward model bp|analytical")
+        ->capture_default_str();
+    cmd->add_option("--calibration", args->calibration_path,
+                    "inversion: analytical.json from softik calibrate");
+    AddSeedOption(cmd, &args->seed);
+    AddLimitsOption(cmd, &args->limits);
+    AddThreadsOption(cmd, &args->threads);
+    AddJsonFlag(cmd, &args->json);
+    cmd->callback([args] { RunTrain(*args); });
+  }
+  {
+    auto args = std::make_shared<PredictArgs>();
+    CLI::App* cmd = app.add_subcommand("predict", "pressures for each target, any model file");
+    cmd->add_option("--model", args->model_path, "model file")->required();
+    cmd->add_option("--targets", args->targets_path, "targets.csv")->required();
+    cmd->add_option("--out", args->out_path, "pressures.csv to write")->required();
+    cmd->add_flag("--independent", args->independent,
+                  "solve every target on its own (default: warm-start along the path when "
+                  "every target has t_s)");
+    cmd->callback([args] { RunPredict(*args); });
+  }
+  {
+    auto args = std::make_shared<EvaluateArgs>();
+    CLI::App* cmd =
+        app.add_subcommand("evaluate", "pressure-prediction accuracy on the split's test rows");
+    cmd->add_option("--model", args->model_path, "model file")->required();
+    cmd->add_option("--data", args->data_path, "samples.csv")->required();
+    cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
+    AddJsonFlag(cmd, &args->json);
+    cmd->callback([args] { RunEvaluate(*args); });
+  }
+}
+
+}  // namespace softik::app

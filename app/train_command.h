@@ -1,0 +1,57 @@
+// `softik train`: its arguments and what a training reports, shared by the
+// per-kind training functions. commands_model.cc parses the command and
+// dispatches on --model through TrainKinds(); a new kind adds one function
+// `TrainOutcome TrainXxx(const TrainArgs&)` (declared here, defined in its own
+// commands_*.cc) and one line in TrainKinds().
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "solvers/trainer.h"
+
+namespace softik::app {
+
+struct TrainArgs {
+  std::string data_path;           // --data SAMPLES.csv
+  std::string model = "bp";        // --model bp|inversion
+  std::string out_path;            // --out MODEL.json
+  int hidden = 13;                 // --hidden
+  std::string solver = "lm";       // --solver lm|gd
+  double learning_rate = 0.01;     // --lr (gd)
+  int epochs = 500;                // --epochs: N_T
+  double goal = 0.01;              // --goal: N_P, standardised training MSE
+  std::string gd_mode = "batch";   // --gd-mode batch|online
+  int restarts = TrainerOptions{}.restarts;  // --restarts
+  std::string split = "paper";     // --split paper|all
+  std::uint64_t seed = 1;          // --seed
+  std::string limits = "0:200";    // --limits MIN:MAX kPa
+  int threads = 0;                 // --threads (restarts in parallel; never changes a result)
+  bool json = false;               // --json
+  std::string forward = "bp";      // --forward bp|analytical (inversion)
+  std::string calibration_path;    // --calibration analytical.json (inversion)
+};
+
+// The --json object (keys kind, iterations, train_loss, seconds, termination,
+// ...) and the human-readable text of one training.
+struct TrainOutcome {
+  nlohmann::ordered_json json;
+  std::string text;
+};
+
+// TrainerOptions from the arguments; throws an input Error (exit 2) naming
+// the option for unknown names or values out of range.
+TrainerOptions MakeTrainerOptions(const TrainArgs& args);
+
+// --model bp: trains the BP inverse model (tip -> pressures) on the split's
+// training rows and writes the model file.
+TrainOutcome TrainBp(const TrainArgs& args);
+
+// --model inversion: the NLopt forward-model inversion baseline; --forward bp
+// trains a BP network pressures -> tip on the split's training rows, --forward
+// analytical takes --calibration (app/commands_inversion.cc).
+TrainOutcome TrainInversion(const TrainArgs& args);
+
+}  // namespace softik::app
