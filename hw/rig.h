@@ -8,6 +8,7 @@
 //   Vec3 tip = rig->MeasureTip();
 #pragma once
 
+#include <chrono>
 #include <string>
 
 #include "core/types.h"
@@ -39,10 +40,18 @@ class Rig {
   virtual Vec3 MeasureTip() = 0;
   // Vents every chamber (0 kPa gauge, or the lower limit if that is above 0).
   virtual void Vent() = 0;
+  // Time since the rig was made, s: wall-clock time by default; the simulated
+  // rig reports its own simulated clock, so its files are reproducible.
+  virtual double ElapsedSeconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
 
  protected:
   // Called by SetPressures with pressures already checked against limits().
   virtual void DoSetPressures(const Vec3& p_kpa) = 0;
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace softik

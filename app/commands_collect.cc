@@ -1,0 +1,91 @@
+// softik collect elongation|grid (CLI.md): runs a collection protocol
+// (hw/collect.h) on the rig chosen by --rig and writes the samples file
+// atomically (DATA.md).
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "app/cli_common.h"
+#include "app/commands.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "hw/collect.h"
+#include "hw/rig_factory.h"
+
+namespace softik::app {
+namespace {
+
+struct CollectArgs {
+  std::string out;
+  std::string rig = "sim";
+  std::string rig_config;
+  std::string cameras;
+  std::uint64_t seed = 1;
+  std::string limits = "0:200";
+  bool ideal = false;
+  int repeats = 5;
+  double step_kpa = 20.0;
+  std::string levels = "0:200:40";
+};
+
+void AddRigOptions(CLI::App* cmd, CollectArgs* a) {
+  cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
+  cmd->add_option("--rig", a->rig, "sim | serial:DEVICE | exec:COMMAND")->capture_default_str();
+  cmd->add_option("--rig-config", a->rig_config, "JSON file overriding the rig's parameters (hw/README.md)");
+  cmd->add_option("--cameras", a->cameras, "cameras.yml of the real rig");
+  cmd->add_flag("--ideal", a->ideal, "simulated rig without noise, ripple or hysteresis");
+  cmd->add_option("--repeats", a->repeats, "measurements of each point (passes)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  AddSeedOption(cmd, &a->seed);
+  AddLimitsOption(cmd, &a->limits);
+}
+
+std::unique_ptr<Rig> OpenRig(const CollectArgs& a) {
+  RigOptions options;
+  options.spec = a.rig;
+  options.config_path = a.rig_config;
+  options.cameras_path = a.cameras;
+  options.seed = a.seed;
+  options.ideal = a.ideal;
+  options.limits = ParseLimits(a.limits, "--limits");
+  return MakeRig(options);
+}
+
+}  // namespace
+
+void RegisterCollectCommands(CLI::App& app) {
+  CLI::App* collect = app.add_subcommand("collect", "collect samples from a rig (CLI.md)");
+  collect->require_subcommand(1);
+  auto args = std::make_shared<CollectArgs>();
+
+  CLI::App* elongation = collect->add_subcommand(
+      "elongation", "equal pressures from the lower to the upper limit, 5 repetitions");
+  AddRigOptions(elongation, args.get());
+  elongation->add_option("--step", args->step_kpa, "pressure step, kPa")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  elongation->callback([args] {
+    ElongationProtocol protocol;
+    protocol.step_kpa = args->step_kpa;
+    protocol.repeats = args->repeats;
+    std::string error;
+    if (!protocol.IsValid(&error)) throw InputError("collect elongation: " + error);
+    std::unique_ptr<Rig> rig = OpenRig(*args);
+    WriteSamples(args->out, CollectElongation(*rig, protocol));
+  });
+
+  CLI::App* grid = collect->add_subcommand("grid", "the paper's pressure grid, in a fixed order");
+  AddRigOptions(grid, args.get());
+  grid->add_option("--levels", args->levels, "levels MIN:MAX:STEP or a list a,b,c, kPa")
+      ->capture_default_str();
+  grid->callback([args] {
+    GridProtocol protocol;
+    protocol.levels_kpa = ParseLevels(args->levels, "--levels");
+    protocol.repeats = args->repeats;
+    std::unique_ptr<Rig> rig = OpenRig(*args);
+    WriteSamples(args->out, CollectGrid(*rig, protocol));
+  });
+}
+
+}  // namespace softik::app

@@ -1,0 +1,184 @@
+#include "hw/collect.h"
+
+#include <charconv>
+#include <cmath>
+
+#include "core/csv.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/version.h"
+
+namespace softik {
+namespace {
+
+bool Fail(std::string* error, const std::string& message) {
+  if (error != nullptr) *error = message;
+  return false;
+}
+
+double ParseNumber(std::string_view s, std::string_view what, std::string_view whole) {
+  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+  while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) {
+    throw InputError(std::string(what) + ": '" + std::string(whole) +
+                     "' is not MIN:MAX:STEP or a comma-separated list of kPa");
+  }
+  return v;
+}
+
+std::string LevelsText(const std::vector<double>& levels) {
+  std::string s;
+  for (double v : levels) s += (s.empty() ? "" : ",") + FormatDouble(v);
+  return s;
+}
+
+void CheckWithin(const Rig& rig, const std::vector<double>& levels, const std::string& what) {
+  for (double v : levels) {
+    if (v < rig.limits().min_kpa || v > rig.limits().max_kpa) {
+      throw InputError(what + ": level " + FormatDouble(v) + " kPa is outside the limits " +
+                       rig.limits().ToString());
+    }
+  }
+}
+
+void Measure(Rig& rig, const Vec3& p_kpa, long rep, SampleFile* out, Progress* bar) {
+  rig.SetPressures(p_kpa);
+  SampleRow row;
+  row.pressures_kpa = p_kpa;
+  row.tip_mm = rig.MeasureTip();
+  row.measured_kpa = rig.ReadPressures();
+  row.rep = rep;
+  row.t_s = rig.ElapsedSeconds();
+  out->rows.push_back(row);
+  bar->Tick();
+}
+
+std::vector<std::string> Provenance(const Rig& rig, const std::string& protocol) {
+  return {"source: " + rig.Describe(), std::string("softik ") + kVersion + " (" + GitRevision() + ")",
+          "protocol: " + protocol};
+}
+
+}  // namespace
+
+bool ElongationProtocol::IsValid(std::string* error) const {
+  if (!std::isfinite(step_kpa) || step_kpa <= 0.0) return Fail(error, "step_kpa must be > 0");
+  if (repeats < 1 || repeats > 1000) return Fail(error, "repeats must be in [1, 1000]");
+  return true;
+}
+
+bool GridProtocol::IsValid(std::string* error) const {
+  if (levels_kpa.empty() || levels_kpa.size() > 100) return Fail(error, "levels: need 1 to 100 levels");
+  for (std::size_t i = 0; i < levels_kpa.size(); ++i) {
+    if (!std::isfinite(levels_kpa[i])) return Fail(error, "levels must be finite");
+    if (i > 0 && levels_kpa[i] <= levels_kpa[i - 1]) return Fail(error, "levels must increase");
+  }
+  if (repeats < 1 || repeats > 1000) return Fail(error, "repeats must be in [1, 1000]");
+  return true;
+}
+
+std::vector<double> ParseLevels(std::string_view text, std::string_view what) {
+  std::vector<double> out;
+  if (text.find(':') != std::string_view::npos) {
+    std::vector<double> parts;
+    std::string_view rest = text;
+    for (;;) {
+      const std::size_t c = rest.find(':');
+      parts.push_back(ParseNumber(rest.substr(0, c), what, text));
+      if (c == std::string_view::npos) break;
+      rest.remove_prefix(c + 1);
+    }
+    if (parts.size() != 3) {
+      throw InputError(std::string(what) + ": '" + std::string(text) + "' is not MIN:MAX:STEP");
+    }
+    const double lo = parts[0], hi = parts[1], step = parts[2];
+    if (!(step > 0.0) || hi < lo) {
+      throw InputError(std::string(what) + ": need MIN <= MAX and STEP > 0 in '" +
+                       std::string(text) + "'");
+    }
+    const double n = std::floor((hi - lo) / step + 1e-9);
+    if (n > 99) throw InputError(std::string(what) + ": more than 100 levels");
+    for (int k = 0; k <= static_cast<int>(n); ++k) out.push_back(lo + k * step);
+  } else {
+    std::string_view rest = text;
+    for (;;) {
+      const std::size_t c = rest.find(',');
+      out.push_back(ParseNumber(rest.substr(0, c), what, text));
+      if (c == std::string_view::npos) break;
+      rest.remove_prefix(c + 1);
+    }
+  }
+  GridProtocol check;
+  check.levels_kpa = out;
+  std::string error;
+  if (!check.IsValid(&error)) throw InputError(std::string(what) + ": " + error);
+  return out;
+}
+
+std::vector<double> ElongationLevels(const PressureLimits& limits, const ElongationProtocol& p) {
+  std::vector<double> out;
+  for (int k = 0;; ++k) {
+    const double v = limits.min_kpa + k * p.step_kpa;
+    if (v > limits.max_kpa - 1e-9 * std::max(1.0, limits.span_kpa())) break;
+    out.push_back(v);
+  }
+  out.push_back(limits.max_kpa);
+  return out;
+}
+
+std::vector<Vec3> SerpentineGrid(const std::vector<double>& levels) {
+  const int n = static_cast<int>(levels.size());
+  std::vector<Vec3> out;
+  out.reserve(static_cast<std::size_t>(n) * n * n);
+  int sweep2 = 0, sweep3 = 0;  // how many inner sweeps have run: odd ones run backwards
+  for (int i = 0; i < n; ++i) {
+    for (int jj = 0; jj < n; ++jj, ++sweep3) {
+      const int j = (sweep2 % 2 == 0) ? jj : n - 1 - jj;
+      for (int kk = 0; kk < n; ++kk) {
+        const int k = (sweep3 % 2 == 0) ? kk : n - 1 - kk;
+        out.emplace_back(levels[i], levels[j], levels[k]);
+      }
+    }
+    ++sweep2;
+  }
+  return out;
+}
+
+SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol) {
+  std::string error;
+  if (!protocol.IsValid(&error)) throw InputError("collect elongation: " + error);
+  const std::vector<double> levels = ElongationLevels(rig.limits(), protocol);
+  SampleFile out;
+  out.comments = Provenance(rig, "elongation levels=" + LevelsText(levels) + " repeats=" +
+                                     std::to_string(protocol.repeats) +
+                                     " order=ramp-up, vented between repetitions");
+  Progress bar("collect elongation", levels.size() * protocol.repeats);
+  for (int rep = 1; rep <= protocol.repeats; ++rep) {
+    rig.Vent();
+    for (double p : levels) Measure(rig, Vec3::Constant(p), rep, &out, &bar);
+  }
+  rig.Vent();
+  return out;
+}
+
+SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol) {
+  std::string error;
+  if (!protocol.IsValid(&error)) throw InputError("collect grid: " + error);
+  CheckWithin(rig, protocol.levels_kpa, "collect grid");
+  const std::vector<Vec3> order = SerpentineGrid(protocol.levels_kpa);
+  SampleFile out;
+  out.comments = Provenance(rig, "grid levels=" + LevelsText(protocol.levels_kpa) +
+                                     " repeats=" + std::to_string(protocol.repeats) +
+                                     " order=serpentine (p1 slowest), vented between passes");
+  out.rows.reserve(order.size() * protocol.repeats);
+  Progress bar("collect grid", order.size() * protocol.repeats);
+  for (int rep = 1; rep <= protocol.repeats; ++rep) {
+    rig.Vent();
+    for (const Vec3& p : order) Measure(rig, p, rep, &out, &bar);
+  }
+  rig.Vent();
+  return out;
+}
+
+}  // namespace softik

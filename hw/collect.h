@@ -1,0 +1,55 @@
+// The paper's data-collection protocols on any Rig (CLI.md `softik collect`):
+// the equal-pressure elongation run and the pressure grid, each point measured
+// after settling, with the measured pressures, repetition and time recorded
+// and the provenance in comment lines (DATA.md).
+//
+//   SampleFile f = CollectGrid(rig, GridProtocol{});   // 216 points x 5 passes
+//   WriteSamples("samples.csv", f);                     // atomic
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/types.h"
+#include "hw/rig.h"
+
+namespace softik {
+
+// Equal pressures in all three chambers from the lower to the upper limit in
+// steps of step_kpa (the upper limit always included), each repetition a
+// fresh ramp up from vented (the loading branch, as in the paper's Fig. 9).
+struct ElongationProtocol {
+  double step_kpa = 20.0;
+  int repeats = 5;
+  bool IsValid(std::string* error) const;
+};
+
+// Every combination of levels_kpa in the three chambers, visited in a fixed
+// serpentine order (p1 slowest, p3 fastest, each inner sweep reversing
+// direction) so that consecutive points differ by one level of one chamber and
+// the hysteresis acts in both directions; `repeats` passes over the whole grid,
+// vented between passes (the paper's "five groups").
+struct GridProtocol {
+  std::vector<double> levels_kpa = {0.0, 40.0, 80.0, 120.0, 160.0, 200.0};
+  int repeats = 5;
+  bool IsValid(std::string* error) const;
+};
+
+// Parses "MIN:MAX:STEP" (MAX included when reached to 1e-9) or a comma list
+// "0,50,100" of kPa levels; throws an input Error naming `what` otherwise.
+std::vector<double> ParseLevels(std::string_view text, std::string_view what = "--levels");
+
+// The elongation run's pressure levels within `limits`.
+std::vector<double> ElongationLevels(const PressureLimits& limits, const ElongationProtocol& p);
+// The grid's visiting order for one pass.
+std::vector<Vec3> SerpentineGrid(const std::vector<double>& levels_kpa);
+
+// Run the protocols on `rig`; throw an input Error if the protocol is invalid
+// or reaches beyond rig.limits(), and pass on the rig's errors. Rows are in
+// measurement order; rep counts passes from 1.
+SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol);
+SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol);
+
+}  // namespace softik
