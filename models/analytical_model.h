@@ -33,9 +33,10 @@ struct AnalyticalParameters {
   double cap_mm = 0.0;       // rigid straight cap from the arc's end to the marker (0: paper)
   // Eq. (22)'s areas, used only to derive mu0; 0 = not known (mu0 is NaN).
   // Defaults: the nominal rig (hw/rig_config.h RigGeometry), chambers of radius
-  // 4 mm in a body of radius 16 mm.
-  double chamber_area_mm2 = 16.0 * 3.14159265358979323846;    // A = pi 4^2, one chamber
-  double projected_area_mm2 = 208.0 * 3.14159265358979323846;  // A' = pi (16^2 - 3 4^2)
+  // 3.5 mm in a body of radius 14.5 mm; `softik calibrate` takes them from the
+  // rig configuration itself.
+  double chamber_area_mm2 = 12.25 * 3.14159265358979323846;   // A = pi 3.5^2, one chamber
+  double projected_area_mm2 = 173.5 * 3.14159265358979323846;  // A' = pi (14.5^2 - 3 3.5^2)
 
   // k, l0, d > 0 and finite, cap >= 0, areas >= 0 (both or neither > 0).
   bool IsValid(std::string* error) const;

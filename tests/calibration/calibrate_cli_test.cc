@@ -58,11 +58,11 @@ TEST(CalibrateCli, RecoversTheLawAndWritesALoadableModel) {
   EXPECT_NEAR(j["l0_mm"].get<double>(), 210.0, 0.21);
   EXPECT_EQ(j["n"].get<int>(), 22);
   EXPECT_LT(j["rms_residual_kpa"].get<double>(), 1e-3);
-  // mu0 by eq. (22) with the nominal rig's areas.
-  const AnalyticalParameters nominal;
-  EXPECT_NEAR(j["mu0_mpa"].get<double>(),
-              nominal.chamber_area_mm2 / (j["k_per_mpa"].get<double>() * nominal.projected_area_mm2),
-              1e-9);
+  // mu0 by eq. (22) with the rig's areas A and A'.
+  const double a = j["chamber_area_mm2"].get<double>(), a_proj = j["projected_area_mm2"].get<double>();
+  EXPECT_GT(a, 0.0);
+  EXPECT_GT(a_proj, a);
+  EXPECT_NEAR(j["mu0_mpa"].get<double>(), a / (j["k_per_mpa"].get<double>() * a_proj), 1e-9);
 
   const LoadedModel m = LoadModel(dir / "a.json");
   EXPECT_EQ(m.model->kind(), "analytical");

@@ -1,0 +1,168 @@
+// `softik calibrate`: fits k and l0 of the analytical model (eqs. 19-21) to an
+// elongation run with Ceres, derives mu0 (eq. 22), prints them with their
+// standard errors and the RMS residual, and writes the analytical model file.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli_common.h"
+#include "app/commands.h"
+#include "calibration/elongation_fit.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "hw/rig_config.h"
+#include "models/analytical_model.h"
+#include "models/model_file.h"
+
+namespace softik::app {
+namespace {
+
+struct CalibrateArgs {
+  std::string data_path;
+  std::string out_path;
+  std::string limits = "0:200";
+  std::string loss = "huber";
+  double loss_scale_kpa = CalibrationOptions{}.loss_scale_kpa;
+  double cap_mm = 0.0;
+  bool fixed_l0 = false;
+  std::string rig_config_path;
+  std::string curve_path;
+  bool json = false;
+};
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Fig. 9's data as CSV: series (data|fit), pressure_kpa, length_mm.
+std::string FormatCurve(const ElongationCurve& c, const std::string& data_path) {
+  std::string s = "# softik calibrate: elongation fit (Fig. 9) of " + data_path + "\n";
+  s += "series,pressure_kpa,length_mm\n";
+  for (std::size_t i = 0; i < c.data_pressure_kpa.size(); ++i) {
+    s += "data," + Num(c.data_pressure_kpa[i]) + "," + Num(c.data_length_mm[i]) + "\n";
+  }
+  for (std::size_t i = 0; i < c.curve_pressure_kpa.size(); ++i) {
+    s += "fit," + Num(c.curve_pressure_kpa[i]) + "," + Num(c.curve_length_mm[i]) + "\n";
+  }
+  return s;
+}
+
+void RunCalibrate(const CalibrateArgs& args) {
+  const PressureLimits limits = ParseLimits(args.limits);
+  CalibrationOptions options;
+  options.loss = ParseLoss(args.loss, "--loss");
+  options.loss_scale_kpa = args.loss_scale_kpa;
+  options.fit_l0 = !args.fixed_l0;
+  // Geometry and eq. (22)'s areas from the rig's configuration.
+  const RigConfig rig =
+      args.rig_config_path.empty() ? RigConfig{} : LoadRigConfig(args.rig_config_path);
+  options.geometry.d_mm = rig.geometry.chamber_offset_mm;
+  options.geometry.chamber_area_mm2 = rig.geometry.chamber_area_mm2();
+  options.geometry.projected_area_mm2 = rig.geometry.body_area_mm2();
+  options.geometry.cap_mm = args.cap_mm;
+  options.geometry.l0_mm = rig.geometry.length_at_rest_mm() - args.cap_mm;
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+
+  const SampleFile run = ReadElongation(args.data_path);
+  CalibrationResult result;
+  try {
+    result = CalibrateElongation(run, options);
+  } catch (const Error& e) {
+    // Data the fit cannot use (too few rows, lengths <= 0): name the file.
+    if (e.kind() != ErrorKind::kInput) throw;
+    throw FileError(args.data_path, 0, 0, e.what());
+  }
+  AnalyticalInverseModel model(result.parameters, limits);
+
+  nlohmann::ordered_json opts;
+  opts["loss"] = ToString(options.loss);
+  opts["loss_scale_kpa"] = options.loss_scale_kpa;
+  opts["fit_l0"] = options.fit_l0;
+  opts["cap_mm"] = options.geometry.cap_mm;
+  opts["d_mm"] = options.geometry.d_mm;
+  opts["chamber_area_mm2"] = options.geometry.chamber_area_mm2;
+  opts["projected_area_mm2"] = options.geometry.projected_area_mm2;
+  opts["rig_config"] = args.rig_config_path;
+  opts["k_stderr"] = result.k_stderr_per_mpa;
+  opts["l0_stderr"] = result.l0_stderr_mm;
+  opts["rms_residual_kpa"] = result.rms_residual_kpa;
+  opts["n"] = result.n;
+  Provenance provenance;
+  provenance.data_path = args.data_path;
+  provenance.data_sha256 = Sha256OfFile(args.data_path);
+  provenance.options_json = opts.dump();
+
+  // Everything is computed before anything is written; each file is atomic.
+  const std::string model_text = FormatModel(model, provenance);
+  std::string curve_text;
+  if (!args.curve_path.empty()) {
+    curve_text = FormatCurve(MakeElongationCurve(result), args.data_path);
+  }
+  WriteFileAtomic(args.out_path, model_text);
+  if (!args.curve_path.empty()) WriteFileAtomic(args.curve_path, curve_text);
+
+  if (args.json) {
+    nlohmann::ordered_json j;
+    j["kind"] = "analytical";
+    j["k_per_mpa"] = JsonDouble(result.parameters.k_per_mpa);
+    j["k_stderr"] = JsonDouble(result.k_stderr_per_mpa);
+    j["l0_mm"] = JsonDouble(result.parameters.l0_mm);
+    j["l0_stderr"] = JsonDouble(result.l0_stderr_mm);
+    j["mu0_mpa"] = JsonDouble(result.mu0_mpa);
+    j["mu0_stderr"] = JsonDouble(result.mu0_stderr_mpa);
+    j["rms_residual_kpa"] = JsonDouble(result.rms_residual_kpa);
+    j["n"] = result.n;
+    j["d_mm"] = result.parameters.d_mm;
+    j["cap_mm"] = result.parameters.cap_mm;
+    j["chamber_area_mm2"] = result.parameters.chamber_area_mm2;
+    j["projected_area_mm2"] = result.parameters.projected_area_mm2;
+    j["loss"] = ToString(options.loss);
+    j["iterations"] = result.iterations;
+    j["termination"] = result.termination;
+    j["seconds"] = JsonDouble(result.seconds);
+    j["out"] = args.out_path;
+    PrintJson(j);
+  } else {
+    std::cout << "calibrated the analytical model on " << args.data_path << "\n"
+              << result.BriefReport() << "wrote " << args.out_path << "\n";
+    if (!args.curve_path.empty()) std::cout << "wrote " << args.curve_path << "\n";
+  }
+}
+
+}  // namespace
+
+void RegisterCalibrateCommand(CLI::App& app) {
+  auto args = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate",
+      "fit k (and l0) of the analytical model to an elongation run with Ceres; mu0 by eq. (22)");
+  cmd->add_option("--data", args->data_path, "elongation run (samples CSV, p1 = p2 = p3)")
+      ->required();
+  cmd->add_option("--out", args->out_path, "analytical model file to write")->required();
+  AddLimitsOption(cmd, &args->limits);
+  AddJsonFlag(cmd, &args->json);
+  cmd->add_option("--loss", args->loss, "robust loss: huber, cauchy or none")->capture_default_str();
+  cmd->add_option("--loss-scale", args->loss_scale_kpa, "scale of the robust loss, kPa")
+      ->capture_default_str();
+  cmd->add_option("--cap-mm", args->cap_mm,
+                  "rigid tip cap between the bending body and the marker, mm (0: the paper's "
+                  "model, lengths from z_mm itself; the rig's cap is 20 mm)")
+      ->capture_default_str();
+  cmd->add_flag("--fixed-l0", args->fixed_l0,
+                "fit k only; l0 = the rig's length at rest minus --cap-mm");
+  cmd->add_option("--rig-config", args->rig_config_path,
+                  "rig configuration (JSON) giving d and eq. (22)'s areas A and A'");
+  cmd->add_option("--curve", args->curve_path,
+                  "also write the elongation fit's data and curve (Fig. 9) as CSV");
+  cmd->callback([args] { RunCalibrate(*args); });
+}
+
+}  // namespace softik::app

@@ -1,0 +1,133 @@
+// `softik train --model inversion`: the NLopt forward-model inversion baseline.
+// --forward bp trains a BP network pressures -> tip on the split's training
+// rows (solvers/train_bp.h); --forward analytical takes the calibrated
+// analytical model (--calibration, from `softik calibrate`). Either is wrapped
+// in an InversionModel and written as kind "inversion".
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli_common.h"
+#include "app/train_command.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "models/analytical_model.h"
+#include "models/bp_model.h"
+#include "models/inversion_model.h"
+#include "models/model_file.h"
+#include "solvers/train_bp.h"
+
+namespace softik::app {
+namespace {
+
+// Root mean square tip error (mm) of a forward model over pairs.
+double ForwardRmsMm(const ForwardModel& forward, const Pairs& pairs) {
+  if (pairs.size() == 0) return std::nan("");
+  double ss = 0.0;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    ss += (forward.Tip(pairs.pressures_kpa[i]) - pairs.tips_mm[i]).squaredNorm();
+  }
+  return std::sqrt(ss / pairs.size());
+}
+
+}  // namespace
+
+TrainOutcome TrainInversion(const TrainArgs& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const PressureLimits limits = ParseLimits(args.limits);
+  const SplitKind split_kind = ParseSplit(args.split);
+  if (args.forward != "bp" && args.forward != "analytical") {
+    throw InputError("--forward: unknown forward model '" + args.forward +
+                     "' (expected bp|analytical)");
+  }
+  if (args.forward == "analytical" && args.calibration_path.empty()) {
+    throw InputError("--forward analytical needs --calibration analytical.json (softik calibrate)");
+  }
+  if (args.forward == "bp" && !args.calibration_path.empty()) {
+    throw InputError("--calibration is only for --forward analytical");
+  }
+  // Validate the trainer options up front even for the analytical forward
+  // model, so a bad option never passes silently.
+  const TrainerOptions trainer_options = MakeTrainerOptions(args);
+  const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
+  const Split split = MakeSplit(pairs, split_kind);
+  const Pairs train = Subset(pairs, split.train);
+  const Pairs test = Subset(pairs, split.test);
+
+  std::unique_ptr<ForwardModel> forward;
+  TrainOutcome out;
+  auto& j = out.json;
+  j["kind"] = "inversion";
+  nlohmann::ordered_json opts;
+  std::ostringstream text;
+  if (args.forward == "bp") {
+    TrainingSummary s;
+    forward = TrainBpForward(train, trainer_options, &s);
+    j["iterations"] = s.iterations;
+    j["train_loss"] = JsonDouble(s.final_mse);
+    j["termination"] = s.termination;
+    j["goal_reached"] = s.goal_reached;
+    j["solver"] = s.solver;
+    j["hidden"] = s.hidden;
+    opts = nlohmann::ordered_json::parse(trainer_options.ToJsonString());
+    text << "forward BP network (pressures -> tip): " << s.BriefReport() << "\n";
+  } else {
+    const LoadedModel cal = LoadModel(args.calibration_path);
+    const auto* analytical = dynamic_cast<const AnalyticalInverseModel*>(cal.model.get());
+    if (analytical == nullptr) {
+      throw FileError(args.calibration_path, 0, 0,
+                      "--calibration: expected an analytical model file (kind 'analytical'), "
+                      "got kind '" + std::string(cal.model->kind()) + "'");
+    }
+    forward = std::make_unique<AnalyticalForwardModel>(analytical->parameters());
+    // Nothing is fitted here: the forward model's loss on the training rows.
+    const double rms = ForwardRmsMm(*forward, train);
+    j["iterations"] = 0;
+    j["train_loss"] = JsonDouble(rms * rms);
+    j["termination"] = "calibrated analytical forward model (no training)";
+    opts["calibration"] = args.calibration_path;
+    opts["calibration_sha256"] = Sha256OfFile(args.calibration_path);
+    text << "forward model: " << analytical->name() << " from " << args.calibration_path << "\n";
+  }
+  InversionModel model(std::move(forward), InversionOptions{}, limits);
+  const double train_rms = ForwardRmsMm(model.forward(), train);
+  const double test_rms = ForwardRmsMm(model.forward(), test);
+
+  nlohmann::json inv_opts;
+  model.options().ToJson(&inv_opts);
+  opts["forward"] = args.forward;
+  opts["split"] = std::string(ToString(split_kind));
+  opts["limits"] = limits.ToString();
+  opts["inversion"] = inv_opts;
+  Provenance prov;
+  prov.data_path = args.data_path;
+  prov.data_sha256 = Sha256OfFile(args.data_path);
+  prov.options_json = opts.dump();
+  prov.seed = args.seed;
+  SaveModel(args.out_path, model, prov);
+
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["seconds"] = seconds;
+  j["forward"] = args.forward;
+  j["forward_rms_train_mm"] = JsonDouble(train_rms);
+  j["forward_rms_test_mm"] = JsonDouble(test_rms);
+  j["tolerance_mm"] = model.options().tolerance_mm;
+  j["algorithm"] = std::string(ToString(model.options().algorithm));
+  j["n_train"] = train.size();
+  j["n_test"] = test.size();
+  j["out"] = args.out_path;
+  text << "forward tip RMS error " << train_rms << " mm on " << train.size()
+       << " training rows, " << test_rms << " mm on " << test.size() << " test rows\n"
+       << model.name() << ", unreachable beyond " << model.options().tolerance_mm << " mm\n"
+       << "wrote " << args.out_path << "\n";
+  out.text = text.str();
+  return out;
+}
+
+}  // namespace softik::app
