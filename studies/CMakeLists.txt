@@ -7,6 +7,6 @@ foreach(dep softik::calibration)
   endif()
 endforeach()
 softik_library(studies
-  SOURCES bp_training.cc drive.cc figure8.cc figures.cc plot.cc reach.cc report.cc sweep.cc table1.cc
+  SOURCES bp_training.cc closed_loop.cc drive.cc figure8.cc figures.cc plot.cc reach.cc report.cc sweep.cc table1.cc
   PUBLIC_DEPS softik::models softik::hw nlohmann_json::nlohmann_json
   PRIVATE_DEPS ${softik_studies_private})
