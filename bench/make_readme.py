@@ -40,10 +40,11 @@ def fmt(x, digits=3):
     return f"{x:.{digits - 1}e}"
 
 
-def spread(values, scale=1.0):
+def spread(values, scale=1.0, digits=3):
     """'median [min-max]' of values / scale."""
     v = [x / scale for x in values]
-    return f"{fmt(statistics.median(v))} [{fmt(min(v))}–{fmt(max(v))}]"
+    med, lo, hi = statistics.median(v), min(v), max(v)
+    return f"{fmt(med, digits)} [{fmt(lo, digits)}–{fmt(hi, digits)}]"
 
 
 def verdict(value, target, sense, unit):
@@ -136,61 +137,74 @@ def benchmark_rows(inference, train, sweep):
     return rows
 
 
+def reached(values):
+    """Times to the target, None where not reached: (median or None, text)."""
+    hits = [v for v in values if v is not None]
+    if len(hits) * 2 <= len(values):  # the median is "not reached"
+        return None, f"not reached ({len(hits)}/{len(values)} rounds)"
+    med = statistics.median([v if v is not None else float("inf") for v in values])
+    note = "" if len(hits) == len(values) else f" ({len(hits)}/{len(values)} rounds)"
+    return med, f"{fmt(med)} [{fmt(min(hits))}–{fmt(max(hits))}]{note}"
+
+
 def peer_section(peers):
     lines = []
     target = peers["target_mse"]
     methods = peers["methods"]
+    seeds = peers["seeds"]
     lines.append(f"Same data ({peers['data']}), paper split (108 train / 108 test pairs), z-score "
-                 "standardisation with the training rows' statistics, 3-13-3 logistic network, "
-                 f"seed {peers['seed']}; {peers['rounds']} rounds, methods in rotated order each "
-                 "round, each process one thread, one warm-up fit then one timed fit "
-                 "(in-process, imports and start-up excluded).")
+                 "standardisation with the training rows' statistics, 3-13-3 logistic network. "
+                 f"{peers['rounds']} rounds, methods in rotated order each round; round r seeds "
+                 f"every method with seed {seeds[0]} + r, so each figure is the median "
+                 "[min–max] over rounds, initialisations included. Each process runs on one "
+                 "thread and times one fit in-process after an untimed warm-up fit (imports and "
+                 "start-up excluded).")
     lines.append("")
-    lines.append("Loss, the same for all: **training MSE on the standardised outputs**, mean over "
-                 "the 108 rows and 3 outputs of (prediction − target)². Test R² is CLI.md's (mean "
-                 "over the three chambers) and MAPE excludes 0 kPa targets, both on the 108 test "
-                 "rows in kPa with predictions clipped to 0:200 kPa.")
+    lines.append("Loss, the same for all: **training MSE on the standardised outputs**, the mean "
+                 "over the 108 rows and 3 outputs of (prediction − target)². Test R² is CLI.md's "
+                 "(mean over the three chambers) and MAPE excludes 0 kPa targets, both on the 108 "
+                 "test rows in kPa, predictions clipped to 0:200 kPa.")
     lines.append("")
-    lines.append(f"Target loss: **MSE {fmt(target, 4)}**, the final loss of the best peer "
+    lines.append(f"Target loss: **MSE {fmt(target, 4)}**, the median final loss of the best peer "
                  f"({peers['best_peer']}).")
     lines.append("")
-    lines.append("| method | training time, s: median [min–max] | iterations | training MSE | "
-                 "test R² | test MAPE % | time to MSE target, s: median [min–max] |")
+    lines.append("| method | training time, s | iterations | training MSE | test R² | "
+                 "test MAPE % | time to the target loss, s |")
     lines.append("|---|---|---|---|---|---|---|")
+    ttt = {}
     for name, m in methods.items():
-        ttt = m.get("time_to_target_s")
-        ttt_text = spread(ttt) if ttt else ("not reached" if "time_to_target_s" in m else "")
-        if name.endswith("@target"):
-            name = name.replace("@target", ", goal = target")
-            ttt_text = spread(ttt) if ttt else "not reached"
-        lines.append(f"| {name} | {spread(m['seconds'])} | {m['iterations']} | "
-                     f"{fmt(m['train_mse'], 4)} | {fmt(m['test_r2'], 4)} | "
-                     f"{fmt(m['test_mape_pct'])} | {ttt_text} |")
-    lines.append("")
-    # The verdict: softik LM's time to the target vs the fastest peer's.
-    peer_ttt = {n: statistics.median(m["time_to_target_s"]) for n, m in methods.items()
-                if not n.startswith("softik") and m.get("time_to_target_s")}
-    lm = methods.get("softik-lm@target", {})
-    if peer_ttt and lm.get("time_to_target_s"):
-        fastest = min(peer_ttt, key=peer_ttt.get)
-        lm_t = statistics.median(lm["time_to_target_s"])
-        ratio = peer_ttt[fastest] / lm_t
-        r2_ok = lm["test_r2"] >= methods[fastest]["test_r2"]
-        if ratio >= TARGET_PEER_RATIO:
-            ver = "met"
+        if "time_to_target_s" in m:
+            ttt[name], ttt_text = reached(m["time_to_target_s"])
         else:
-            ver = (f"**not met**: {fmt(TARGET_PEER_RATIO / ratio)}x short of the target")
-        speed = (f"{fmt(ratio)}x sooner" if ratio >= 1 else f"{fmt(1 / ratio)}x later")
-        lines.append(f"| figure | value | target | verdict |")
-        lines.append("|---|---|---|---|")
-        lines.append(f"| softik LM time to MSE {fmt(target, 4)} vs the fastest peer "
-                     f"({fastest}, {fmt(peer_ttt[fastest])} s) | {speed} "
-                     f"({fmt(lm_t)} s) | >= {fmt(TARGET_PEER_RATIO)}x | {ver} |")
-        lines.append(f"| test R² there: softik LM vs {fastest} | {fmt(lm['test_r2'], 4)} vs "
-                     f"{fmt(methods[fastest]['test_r2'], 4)} | equal or better | "
-                     f"{'met' if r2_ok else '**not met**: ' + fmt(methods[fastest]['test_r2'] - lm['test_r2'], 3) + ' lower'} |")
+            ttt_text = "see the goal = target loss row"
+        label = name.replace("@target", ", goal = target loss")
+        lines.append(f"| {label} | {spread(m['seconds'])} | {spread(m['iterations'])} | "
+                     f"{spread(m['train_mse'])} | {spread(m['test_r2'], digits=4)} | "
+                     f"{spread(m['test_mape_pct'])} | {ttt_text} |")
+    lines.append("")
+    peer_ttt = {n: t for n, t in ttt.items() if not n.startswith("softik") and t is not None}
+    lm_t = ttt.get("softik-lm@target")
+    if not peer_ttt or lm_t is None:
+        lines.append("Verdict: softik LM or no peer reached the target loss in most rounds; "
+                     "no ratio to report.")
+        return lines
+    fastest = min(peer_ttt, key=peer_ttt.get)
+    ratio = peer_ttt[fastest] / lm_t
+    if ratio >= TARGET_PEER_RATIO:
+        ver = "met"
     else:
-        lines.append("Verdict: softik LM or no peer reached the target loss; no ratio to report.")
+        ver = f"**not met**: {fmt(TARGET_PEER_RATIO / ratio)}x short of the target"
+    speed = f"{fmt(ratio)}x sooner" if ratio >= 1 else f"{fmt(1 / ratio)}x later"
+    r2_lm = statistics.median(methods["softik-lm@target"]["test_r2"])
+    r2_peer = statistics.median(methods[fastest]["test_r2"])
+    r2_ver = "met" if r2_lm >= r2_peer else f"**not met**: {fmt(r2_peer - r2_lm)} lower"
+    lines.append("| figure (medians over rounds) | value | target | verdict |")
+    lines.append("|---|---|---|---|")
+    lines.append(f"| softik LM's time to MSE {fmt(target, 4)} vs the fastest peer's "
+                 f"({fastest}, {fmt(peer_ttt[fastest])} s) | {speed} ({fmt(lm_t)} s) | "
+                 f">= {fmt(TARGET_PEER_RATIO)}x sooner | {ver} |")
+    lines.append(f"| test R² there: softik LM (goal = target loss) vs {fastest} | "
+                 f"{fmt(r2_lm, 4)} vs {fmt(r2_peer, 4)} | equal or better | {r2_ver} |")
     return lines
 
 

@@ -4,11 +4,13 @@ against scikit-learn and PyTorch on the same samples file, in alternation.
   /usr/bin/python3 bench/run_peers.py --data samples.csv \
       --softik-bench build/release/bench/softik_train_bench --out peers.json
 
-Round 0 runs every peer once (not counted) and fixes the target: the lowest
-final training MSE a peer reaches. Rounds 1..R then run, in an order rotated
-each round, every method plus softik LM and GD with the goal set to that
-target. Each process does one warm-up fit and times one fit in-process, so
-imports and start-up are excluded. Every process runs on one thread.
+Rounds 1..R run every method once, in an order rotated each round; round r
+seeds every method with seed + r. The target is then the lowest median final
+training MSE of a peer; each peer's time to it is read from its timestamped
+loss trajectory, and softik LM and GD are trained R more times (same seeds)
+with the goal set to it. Each process does one warm-up fit and times one fit
+in-process, so imports and start-up are excluded; every process runs on one
+thread.
 """
 
 import argparse
@@ -25,16 +27,20 @@ import common  # noqa: E402
 PEERS = ["sklearn-lbfgs", "sklearn-adam", "torch-lbfgs", "torch-sgd"]
 
 
-def command(name, args, goal=None):
+def log(text):
+    print("run_peers: " + text, file=sys.stderr, flush=True)
+
+
+def command(name, args, seed, goal=None):
     py = [sys.executable]
     if name.startswith("sklearn-"):
         return py + [os.path.join(HERE, "peers", "sklearn_peer.py"), "--method", name[8:],
-                     "--data", args.data, "--seed", str(args.seed)]
+                     "--data", args.data, "--seed", str(seed)]
     if name.startswith("torch-"):
         return py + [os.path.join(HERE, "peers", "torch_peer.py"), "--method", name[6:],
-                     "--data", args.data, "--seed", str(args.seed)]
+                     "--data", args.data, "--seed", str(seed)]
     solver = name.split("-")[1]
-    cmd = [args.softik_bench, "--data", args.data, "--seed", str(args.seed), "--solver", solver]
+    cmd = [args.softik_bench, "--data", args.data, "--seed", str(seed), "--solver", solver]
     if solver == "lm":  # to convergence, or to the target
         cmd += ["--max-iterations", "2000" if goal is None else "10000"]
     else:  # the paper's gradient descent: lr 0.01, 500 epochs
@@ -58,43 +64,49 @@ def main():
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
 
-    first = {name: run(command(name, args)) for name in PEERS}
-    best_peer = min(PEERS, key=lambda n: first[n]["train_mse"])
-    target = first[best_peer]["train_mse"]
-    print(f"run_peers: target MSE {target:.6g} (final loss of {best_peer})", file=sys.stderr)
-
-    entries = [(n, None) for n in PEERS + ["softik-lm", "softik-gd"]]
-    entries += [("softik-lm@target", target), ("softik-gd@target", target)]
-    runs = {name: [] for name, _ in entries}
+    # Phase 1: every method once per round, in rotated order; round r uses
+    # seed + r for every method, so the medians cover initialisation too.
+    names = PEERS + ["softik-lm", "softik-gd"]
+    runs = {name: [] for name in names}
+    trajectories = {name: [] for name in PEERS}
     for r in range(args.rounds):
-        k = r % len(entries)
-        for name, goal in entries[k:] + entries[:k]:
-            res = run(command(name.split("@")[0], args, goal))
+        k = r % len(names)
+        for name in names[k:] + names[:k]:
+            res = run(command(name, args, args.seed + r))
             if "trajectory" in res:
-                res["time_to_target_s"] = common.time_to_loss(res.pop("trajectory"), target)
+                trajectories[name].append(res.pop("trajectory"))
             runs[name].append(res)
-            print(f"run_peers: round {r + 1}/{args.rounds} {name}: {res['seconds']:.4g} s, "
-                  f"MSE {res['train_mse']:.4g}", file=sys.stderr)
+            log(f"round {r + 1}/{args.rounds} {name}: {res['seconds']:.4g} s, "
+                f"MSE {res['train_mse']:.4g}")
 
-    methods = {}
-    for name, results in runs.items():
-        last = results[-1]
-        summary = {key: last[key] for key in ("library", "iterations", "train_mse", "test_r2",
-                                              "test_mape_pct", "n_zero_excluded")}
-        summary["seconds"] = [x["seconds"] for x in results]
-        summary["train_mse_spread"] = (max(x["train_mse"] for x in results)
-                                       - min(x["train_mse"] for x in results))
-        if name.endswith("@target"):
-            summary["goal_reached"] = all(x["goal_reached"] for x in results)
-            summary["time_to_target_s"] = summary["seconds"] if summary["goal_reached"] else None
-        elif "time_to_target_s" in last:
-            ttt = [x["time_to_target_s"] for x in results]
-            summary["time_to_target_s"] = None if None in ttt else ttt
-        methods[name] = summary
+    # The target: the lowest median final loss of a peer.
+    median_mse = {n: statistics.median(x["train_mse"] for x in runs[n]) for n in PEERS}
+    best_peer = min(PEERS, key=median_mse.get)
+    target = median_mse[best_peer]
+    log(f"target MSE {target:.6g} (median final loss of {best_peer})")
+    for name in PEERS:
+        for res, trajectory in zip(runs[name], trajectories[name]):
+            res["time_to_target_s"] = common.time_to_loss(trajectory, target)
+
+    # Phase 2: softik trained with the goal set to the target, same seeds.
+    for name in ("softik-lm@target", "softik-gd@target"):
+        runs[name] = []
+    for r in range(args.rounds):
+        for name in ("softik-lm@target", "softik-gd@target"):
+            res = run(command(name.split("@")[0], args, args.seed + r, goal=target))
+            res["time_to_target_s"] = res["seconds"] if res["goal_reached"] else None
+            runs[name].append(res)
+            log(f"round {r + 1}/{args.rounds} {name}: {res['seconds']:.4g} s, "
+                f"MSE {res['train_mse']:.4g}")
+
+    keys = ("seconds", "iterations", "train_mse", "test_r2", "test_mape_pct",
+            "time_to_target_s")
+    methods = {name: {"library": results[0]["library"],
+                      **{key: [x[key] for x in results] for key in keys if key in results[0]}}
+               for name, results in runs.items()}
     report = {"target_mse": target, "best_peer": best_peer, "rounds": args.rounds,
-              "seed": args.seed, "data": os.path.basename(args.data),
-              "median_seconds": {n: statistics.median(m["seconds"]) for n, m in methods.items()},
-              "methods": methods}
+              "seeds": [args.seed + r for r in range(args.rounds)],
+              "data": os.path.basename(args.data), "methods": methods}
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w", encoding="utf-8") as f:
         json.dump(report, f, indent=1)

@@ -88,10 +88,12 @@ def _std(a):
     return s
 
 
-def time_to_loss(trajectory, goal_mse):
-    """First time (s since fit start) at which the recorded MSE <= goal, or None."""
+def time_to_loss(trajectory, goal_mse, rtol=1e-9):
+    """First time (s since fit start) at which the recorded MSE <= goal, or None.
+    rtol absorbs the last-digit rounding between a trajectory's loss and the
+    same loss recomputed after the fit."""
     for t_s, mse in trajectory:
-        if mse <= goal_mse:
+        if mse <= goal_mse * (1.0 + rtol):
             return t_s
     return None
 
