@@ -1,12 +1,9 @@
 # studies/: trajectories, the drive loop, sweeps, Table 1, figures and reports.
-set(softik_studies_private nlohmann_json::nlohmann_json Ceres::ceres NLopt::nlopt)
-list(APPEND softik_studies_private softik::solvers)
-foreach(dep softik::calibration)
-  if(TARGET ${dep})
-    list(APPEND softik_studies_private ${dep})
-  endif()
-endforeach()
+# Ceres and NLopt are private and only for their version macros (provenance.cc).
 softik_library(studies
-  SOURCES bp_training.cc closed_loop.cc drive.cc figure8.cc figures.cc plot.cc reach.cc report.cc sweep.cc table1.cc
+  SOURCES beyond.cc bp_training.cc closed_loop.cc drive.cc figure8.cc figures.cc plot.cc provenance.cc reach.cc
+          report.cc study_paper.cc sweep.cc table1.cc
   PUBLIC_DEPS softik::models softik::hw nlohmann_json::nlohmann_json
-  PRIVATE_DEPS ${softik_studies_private})
+  PRIVATE_DEPS softik::solvers softik::calibration Ceres::ceres NLopt::nlopt)
+# OpenCV is linked by hw alone; its version reaches the provenance from the build.
+target_compile_definitions(softik_studies PRIVATE SOFTIK_OPENCV_VERSION="${OpenCV_VERSION}")

@@ -17,7 +17,10 @@ namespace softik {
 struct BpTrainSettings {
   int max_iterations = 500;  // N_T: LM iterations or GD epochs (the paper: 500)
   double goal_mse = 0.01;    // N_P on the standardised training MSE (the paper: 0.01)
-  std::string gd_mode = "batch";  // "batch" or "online"
+  // "online" (per-sample steps, the classic BP of eq. 7) or "batch". The
+  // studies default to online: batch steps at the paper's learning rates
+  // barely move in 500 epochs (see the report's Fig. 6a).
+  std::string gd_mode = "online";
   int restarts = 1;          // random initialisations per training
   bool IsValid(std::string* error) const;
   // The settings as a JSON object text, for provenance.

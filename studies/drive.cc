@@ -17,10 +17,17 @@ bool DriveOptions::IsValid(std::string* error) const {
 
 std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector<Vec3>& targets_mm,
                           const DriveOptions& options, Progress* progress) {
+  if (targets_mm.empty()) throw InputError("drive: no targets");
+  return DrivePlan(targets_mm, model.PredictPath(targets_mm), rig, options, progress);
+}
+
+std::vector<RunRow> DrivePlan(const std::vector<Vec3>& targets_mm,
+                              const std::vector<Prediction>& plan, Rig& rig,
+                              const DriveOptions& options, Progress* progress) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
   if (targets_mm.empty()) throw InputError("drive: no targets");
-  const std::vector<Prediction> plan = model.PredictPath(targets_mm);
+  if (plan.size() != targets_mm.size()) throw RuntimeError("drive: one prediction per target needed");
   const PressureLimits& rig_limits = rig.limits();
   if (options.vent_before) rig.Vent();
   std::vector<RunRow> rows;

@@ -29,6 +29,11 @@ struct DriveOptions {
 // waypoint when non-null.
 std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector<Vec3>& targets_mm,
                           const DriveOptions& options, Progress* progress = nullptr);
+// The same with the model's answers already computed (`plan[i]` for
+// `targets_mm[i]`, e.g. PredictPath run in parallel for several models).
+std::vector<RunRow> DrivePlan(const std::vector<Vec3>& targets_mm,
+                              const std::vector<Prediction>& plan, Rig& rig,
+                              const DriveOptions& options, Progress* progress = nullptr);
 
 // Provenance comment lines for a run file: model, rig, length at rest.
 std::vector<std::string> DriveComments(const InverseModel& model, const Rig& rig);

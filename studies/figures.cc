@@ -226,7 +226,7 @@ PlotSpec MakeFig10(const ModelFigureData& model) {
   PlotSpec spec;
   spec.name = "fig10-" + model.model;
   spec.width_px = 1350;
-  spec.height_px = 450;
+  spec.height_px = 480;
   std::string text = "# k tx ty tz p1 p2 p3 mx my mz\n";
   for (std::size_t k = 0; k < model.run.size(); ++k) {
     const RunRow& r = model.run[k];
@@ -242,17 +242,20 @@ PlotSpec MakeFig10(const ModelFigureData& model) {
       "set multiplot layout 1,3 title " + Q("Fig. 10: the figure-8 driven with " + model.model) +
       "\n"
       "set title 'input pressures'\nset xlabel 'waypoint'\nset ylabel 'pressure (kPa)'\n"
-      "set key top right\n"
+      "set key below horizontal\n"
       "plot 'run.dat' using 1:5 with linespoints pt 4 ps 0.5 lc rgb '" + Colour(0) +
       "' title 'p1', \\\n     'run.dat' using 1:6 with linespoints pt 6 ps 0.5 lc rgb '" +
       Colour(1) + "' title 'p2', \\\n     'run.dat' using 1:7 with linespoints pt 8 ps 0.5 lc rgb '" +
       Colour(2) + "' title 'p3'\n"
+      "set key below horizontal\n"
       "set size ratio -1\n"
       "set title 'top view'\nset xlabel 'x (mm)'\nset ylabel 'y (mm)'\n"
       "plot 'run.dat' using 2:3 with linespoints pt 7 ps 0.5 " + t +
       " title 'target', \\\n     'run.dat' using 8:9 with linespoints pt 6 ps 0.6 " + m +
       " title 'reached'\n"
-      "set title 'side view'\nset xlabel 'x (mm)'\nset ylabel 'z (mm)'\n"
+      "set size noratio\n"
+      "set yrange [*:*] reverse\n"
+      "set title 'side view (hanging: +z down)'\nset xlabel 'x (mm)'\nset ylabel 'z (mm)'\n"
       "plot 'run.dat' using 2:4 with linespoints pt 7 ps 0.5 " + t +
       " title 'target', \\\n     'run.dat' using 8:10 with linespoints pt 6 ps 0.6 " + m +
       " title 'reached'\n"

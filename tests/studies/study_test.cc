@@ -1,0 +1,295 @@
+// The study end to end through the softik executable, as a user runs it: a
+// small `softik study paper`, byte-identical for --threads 1 and 2; Table 1
+// recomputed from the run files; the HTML report in headless Chromium;
+// `drive --model best`; nothing half-written on failure.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "core/csv.h"
+#include "core/dataset.h"
+#include "core/file_util.h"
+#include "studies/study_paper.h"
+#include "studies/table1.h"
+#include "test_util.h"
+
+namespace softik {
+namespace {
+
+namespace fs = std::filesystem;
+using softik::testing::ReadText;
+using softik::testing::RunSoftik;
+using softik::testing::ScratchDir;
+
+// Small enough for a few seconds (and ASan), large enough to exercise every step.
+const char* kSmall =
+    "--quick --repeats 2 --from 12 --to 13 --lrs 0.01,0.1 --epochs 80 --waypoints 11 "
+    "--grid-repeats 1 --seed 5 --no-pointer";
+
+// Every regular file under `dir`, relative path -> contents.
+std::map<std::string, std::string> Tree(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = ReadText(e.path().string());
+  }
+  return out;
+}
+
+// One small study shared by the tests of this file (run once).
+class StudyTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::path(SOFTIK_BINARY_DIR) / "test_scratch" / "StudyTest");
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+    one_ = RunSoftik(std::string("study paper --out one --threads 1 ") + kSmall, *root_);
+    two_ = RunSoftik(std::string("study paper --out two --threads 2 ") + kSmall, *root_);
+  }
+  static void TearDownTestSuite() {
+    if (!::testing::Test::HasFailure()) fs::remove_all(*root_);
+    delete root_;
+  }
+  static fs::path* root_;
+  static softik::testing::RunResult one_, two_;
+};
+fs::path* StudyTest::root_ = nullptr;
+softik::testing::RunResult StudyTest::one_, StudyTest::two_;
+
+TEST_F(StudyTest, WritesTheWholeReport) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  EXPECT_EQ(one_.err, "") << "stderr must stay quiet when it is not a terminal";
+  EXPECT_NE(one_.out.find("report: one/report.html"), std::string::npos) << one_.out;
+  const fs::path d = *root_ / "one";
+  for (const char* f : {"report.md", "report.html", "table1.csv", "metrics.json", "best.json", "timing.json",
+                        "data/samples.csv", "data/elongation.csv", "data/figure8.csv", "sweeps/hidden.json",
+                        "sweeps/lr.json", "sweeps/lr-losses.csv", "figures/fig5.svg", "figures/fig6a.svg",
+                        "figures/fig6b.svg", "figures/fig7.svg", "figures/fig9.svg", "figures/fig11.svg"}) {
+    EXPECT_TRUE(fs::exists(d / f)) << f;
+  }
+  for (const std::string& m : Table1Models()) {
+    EXPECT_TRUE(fs::exists(d / ("runs/" + m + ".csv"))) << m;
+    EXPECT_TRUE(fs::exists(d / ("eval/" + m + ".csv"))) << m;
+    EXPECT_TRUE(fs::exists(d / ("models/" + m + ".json"))) << m;
+    EXPECT_TRUE(fs::exists(d / ("figures/fig10-" + m + ".svg"))) << m;
+    EXPECT_EQ(ReadRun((d / ("runs/" + m + ".csv")).string()).size(), 11u);
+  }
+  for (const auto& e : fs::directory_iterator(d)) {
+    EXPECT_EQ(e.path().filename().string().rfind(".partial", 0), std::string::npos) << e.path();
+  }
+  // Table 1: a row per model, in order, with finite numbers.
+  const CsvTable t = CsvTable::Parse("table1.csv", ReadText((d / "table1.csv").string()));
+  EXPECT_EQ(t.header(), (std::vector<std::string>{"model", "mean_mm", "max_mm", "std_mm", "mean_pct_length",
+                                                  "mape_pct", "max_ape_pct", "r2"}));
+  ASSERT_EQ(t.rows().size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(t.rows()[i].fields[0], Table1Models()[i]);
+    for (int c = 1; c < 8; ++c) EXPECT_NO_THROW(t.Number(t.rows()[i], c));
+    EXPECT_LT(t.Number(t.rows()[i], 1), 60.0);  // every model drives near the path
+  }
+  const auto metrics = nlohmann::json::parse(ReadText((d / "metrics.json").string()));
+  EXPECT_TRUE(metrics.contains("bp_ahead_of_analytical"));
+  EXPECT_EQ(metrics["inputs"].size(), 2u);
+  EXPECT_EQ(metrics["inputs"][0]["sha256"], Sha256OfFile((d / "data/samples.csv").string()));
+  // The report quotes the paper's values, labelled as the paper's.
+  const std::string md = ReadText((d / "report.md").string());
+  EXPECT_NE(md.find("The paper's values"), std::string::npos);
+  EXPECT_NE(md.find("5.17"), std::string::npos);
+  EXPECT_NE(md.find("12.96"), std::string::npos);
+  EXPECT_NE(md.find("0.9767"), std::string::npos);
+  EXPECT_NE(md.find("Provenance"), std::string::npos);
+  EXPECT_NE(md.find(Sha256OfFile((d / "data/samples.csv").string())), std::string::npos);
+  EXPECT_NE(md.find("Ceres Solver"), std::string::npos);
+  EXPECT_NE(md.find("OpenCV"), std::string::npos);
+  EXPECT_EQ(md.find("seconds"), std::string::npos);
+}
+
+TEST_F(StudyTest, ByteIdenticalForOneAndTwoThreads) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  ASSERT_EQ(two_.status, 0) << two_.err;
+  auto a = Tree(*root_ / "one"), b = Tree(*root_ / "two");
+  ASSERT_TRUE(a.count("timing.json"));
+  a.erase("timing.json");  // wall times: outside the promise
+  b.erase("timing.json");
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, text] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_TRUE(text == b[name]) << name << " differs between --threads 1 and --threads 2";
+  }
+}
+
+TEST_F(StudyTest, Table1IsRecomputedFromTheRunFiles) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  const fs::path d = *root_ / "one";
+  EXPECT_EQ(FormatTable1Csv(Table1FromFiles(d.string(), Table1Models())), ReadText((d / "table1.csv").string()));
+  // And by hand from the run file's error column.
+  const auto run = ReadRun((d / "runs/bp.csv").string());
+  double sum = 0.0;
+  for (const auto& r : run) {
+    EXPECT_NEAR(r.error_mm, (r.measured_mm - r.target_mm).norm(), 1e-9);
+    sum += r.error_mm;
+  }
+  const CsvTable t = CsvTable::Parse("table1.csv", ReadText((d / "table1.csv").string()));
+  EXPECT_NEAR(t.Number(t.rows()[0], 1), sum / static_cast<double>(run.size()), 1e-12);
+}
+
+// Runs Debian's chromium headless on `html` with a probe that counts the
+// images that loaded and the errors raised; returns "images=N loaded=M errors=E".
+std::string OpenInChromium(const fs::path& html, const fs::path& scratch, std::string* console) {
+  std::string text = ReadText(html.string());
+  const std::string probe =
+      "<script>\nwindow.__e = 0;\n"
+      "window.addEventListener('error', function () { window.__e++; }, true);\n"
+      "window.addEventListener('load', function () {\n"
+      "  var imgs = document.images, ok = 0;\n"
+      "  for (var i = 0; i < imgs.length; i++) if (imgs[i].complete && imgs[i].naturalWidth > 0) ok++;\n"
+      "  var p = document.createElement('pre'); p.id = 'softik-probe';\n"
+      "  p.textContent = 'images=' + imgs.length + ' loaded=' + ok + ' errors=' + window.__e;\n"
+      "  document.body.appendChild(p);\n});\n</script>\n";
+  const std::size_t head = text.find("<head>");
+  if (head == std::string::npos) return "no <head>";
+  text.insert(head + 6, "\n" + probe);
+  const fs::path probed = scratch / "probed.html";
+  softik::testing::WriteText(probed.string(), text);
+  const fs::path out = scratch / "dom.txt", err = scratch / "chromium.txt";
+  const std::string cmd =
+      "chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--disable-component-update --disable-sync --no-first-run --user-data-dir='" +
+      (scratch / "profile").string() + "' --enable-logging=stderr --v=0 --virtual-time-budget=10000 "
+      "--dump-dom 'file://" + probed.string() + "' >'" + out.string() + "' 2>'" + err.string() + "'";
+  if (std::system(cmd.c_str()) != 0) return "chromium failed: " + ReadText(err.string());
+  *console = "";
+  const std::string log = ReadText(err.string());
+  std::size_t pos = 0;
+  while ((pos = log.find(":CONSOLE", pos)) != std::string::npos) {
+    const std::size_t end = log.find('\n', pos);
+    *console += log.substr(pos, end - pos) + "\n";
+    pos = end;
+  }
+  const std::string dom = ReadText(out.string());
+  static const std::regex re("images=\\d+ loaded=\\d+ errors=\\d+");
+  std::smatch m;
+  std::regex_search(dom, m, re);
+  return m.empty() ? "probe did not run" : m.str();
+}
+
+TEST_F(StudyTest, HtmlReportOpensInHeadlessChromium) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
+      << "Debian's chromium is not installed: this test needs it (scripts/setup installs it)";
+  const fs::path d = *root_ / "one";
+  std::size_t figures = 0;
+  for (const auto& e : fs::directory_iterator(d / "figures")) figures += e.path().extension() == ".svg";
+  ASSERT_EQ(figures, 5u + 4u + 1u);
+  const std::string html = ReadText((d / "report.html").string());
+  EXPECT_EQ(html.find("src=\"figures/"), std::string::npos) << "the HTML must embed its figures";
+  ScratchDir scratch;
+  std::string console;
+  const std::string probe = OpenInChromium(d / "report.html", scratch.path(), &console);
+  EXPECT_EQ(probe, "images=" + std::to_string(figures) + " loaded=" + std::to_string(figures) + " errors=0");
+  EXPECT_EQ(console, "") << "console messages while loading the report";
+}
+
+TEST_F(StudyTest, DriveWithTheModelTheStudyChose) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  ScratchDir dir;
+  // Through the study directory...
+  auto r = RunSoftik("drive --model '" + (*root_ / "one").string() + "' --targets '" +
+                         (*root_ / "one/data/figure8.csv").string() + "' --out run.csv --seed 5",
+                     dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(ReadRun(dir / "run.csv").size(), 11u);
+  // ... and through the pointer `study paper` leaves for --model best.
+  setenv("SOFTIK_STATE_DIR", (dir.path() / "state").string().c_str(), 1);
+  r = RunSoftik("drive --model best --targets t.csv --out run2.csv", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no study has chosen a model yet"), std::string::npos) << r.err;
+  r = RunSoftik(std::string("study paper --out s --threads 2 ") +
+                    std::regex_replace(kSmall, std::regex(" --no-pointer"), ""),
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(ReadText(dir / "state/last-study"), fs::absolute(dir.path() / "s").lexically_normal().string() + "\n");
+  r = RunSoftik("drive --model best --targets s/data/figure8.csv --out run2.csv --json", dir.path());
+  unsetenv("SOFTIK_STATE_DIR");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "bp");
+  EXPECT_EQ(j["n"], 11);
+  EXPECT_NE(ReadText(dir / "run2.csv").find("best.json"), std::string::npos);
+}
+
+TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  ScratchDir dir;
+  const std::string samples = (*root_ / "one/data/samples.csv").string();
+  const std::string elong = (*root_ / "one/data/elongation.csv").string();
+  const auto r = RunSoftik(std::string("study paper --out real --threads 2 ") + kSmall + " --data '" + samples +
+                               "' --elongation '" + elong + "'",
+                           dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string md = ReadText(dir / "real/report.md");
+  EXPECT_NE(md.find("--data and --elongation"), std::string::npos);
+  EXPECT_NE(md.find(Sha256OfFile(samples)), std::string::npos);
+  EXPECT_NE(md.find(Sha256OfFile(elong)), std::string::npos);
+  // Same data and seed: the same models as the study that collected it.
+  EXPECT_EQ(ReadText(dir / "real/table1.csv"), ReadText((*root_ / "one/table1.csv").string()));
+}
+
+TEST(Study, FailureLeavesNothingHalfWritten) {
+  ScratchDir dir;
+  auto r = RunSoftik(std::string("study paper --out s --gnuplot softik-no-such-gnuplot ") + kSmall, dir.path());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("softik: error:"), std::string::npos) << r.err;
+  std::size_t n = 0;
+  if (fs::exists(dir.path() / "s")) {
+    for (const auto& e : fs::recursive_directory_iterator(dir.path() / "s")) n += 1 + 0 * e.is_regular_file();
+  }
+  EXPECT_EQ(n, 0u) << "a failed study must leave no files";
+  r = RunSoftik("study paper --out s --data only-samples.csv", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--elongation"), std::string::npos) << r.err;
+  r = RunSoftik("study paper --out s --repeats 0", dir.path());
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(Study, TrajectoryAndSweepCommands) {
+  ScratchDir dir;
+  auto r = RunSoftik("trajectory figure8 --out f8.csv", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto targets = ReadTargets(dir / "f8.csv");
+  EXPECT_EQ(targets.size(), 41u);
+  r = RunSoftik("trajectory figure8 --out big.csv --half-width-x 500", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("waypoint"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "big.csv"));
+  r = RunSoftik("collect grid --out grid.csv --repeats 1 --seed 3", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string sweep = "sweep hidden --data grid.csv --from 12 --to 13 --repeats 2 --epochs 60 --seed 3 ";
+  r = RunSoftik(sweep + "--out h1 --threads 1", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunSoftik(sweep + "--out h2 --threads 2 --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["runs"].size(), 8u);
+  for (const char* key : {"hidden", "lr", "trainer", "seed", "r2", "test_loss", "iterations"}) {
+    EXPECT_TRUE(j["runs"][0].contains(key)) << key;
+  }
+  EXPECT_TRUE(j.contains("best"));
+  for (const char* f : {"sweep.json", "runs.csv", "fig5.svg"}) {
+    EXPECT_EQ(ReadText(dir / (std::string("h1/") + f)), ReadText(dir / (std::string("h2/") + f))) << f;
+  }
+  r = RunSoftik("sweep lr --data grid.csv --lrs 0.01,0.1 --hidden 8 --epochs 60 --out lr --seed 3", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"sweep.json", "runs.csv", "losses.csv", "fig6a.svg", "fig6b.svg"}) {
+    EXPECT_TRUE(fs::exists(dir / (std::string("lr/") + f))) << f;
+  }
+  r = RunSoftik("sweep lr --data grid.csv --lrs 0.01,-1 --out lr2", dir.path());
+  EXPECT_EQ(r.status, 2);
+}
+
+}  // namespace
+}  // namespace softik
