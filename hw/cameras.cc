@@ -1,0 +1,416 @@
+#include "hw/cameras.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+namespace softik {
+namespace {
+
+cv::Mat ToCv(const Mat3& m) {
+  cv::Mat out;
+  cv::eigen2cv(m, out);
+  return out;
+}
+
+cv::Mat DistortionMat(const CameraModel& c) {
+  if (c.distortion.empty()) return cv::Mat::zeros(1, 5, CV_64F);
+  return cv::Mat(c.distortion, true).reshape(1, 1);
+}
+
+}  // namespace
+
+Mat34 CameraModel::Projection() const {
+  Mat34 rt;
+  rt.leftCols<3>() = rotation;
+  rt.col(3) = translation_mm;
+  return camera_matrix * rt;
+}
+
+Vec3 CameraModel::CentreMm() const { return -rotation.transpose() * translation_mm; }
+
+bool CameraModel::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (width_px <= 0 || height_px <= 0) return fail("image size must be positive");
+  if (!camera_matrix.allFinite() || !(camera_matrix(0, 0) > 0) || !(camera_matrix(1, 1) > 0)) {
+    return fail("camera_matrix needs positive focal lengths");
+  }
+  const std::size_t nd = distortion.size();
+  if (!(nd == 0 || nd == 4 || nd == 5 || nd == 8)) return fail("distortion needs 0, 4, 5 or 8 values");
+  for (double d : distortion) {
+    if (!std::isfinite(d)) return fail("distortion must be finite");
+  }
+  if (!rotation.allFinite() ||
+      (rotation * rotation.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+      rotation.determinant() < 0) {
+    return fail("rotation must be a rotation matrix");
+  }
+  if (!translation_mm.allFinite()) return fail("translation_mm must be finite");
+  return true;
+}
+
+bool MarkerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  auto in = [](int v, int hi) { return v >= 0 && v <= hi; };
+  if (!in(hue_min, 179) || !in(hue_max, 179)) return fail("marker hue must be within 0..179");
+  if (!in(sat_min, 255) || !in(sat_max, 255) || sat_min > sat_max) {
+    return fail("marker saturation needs 0 <= min <= max <= 255");
+  }
+  if (!in(val_min, 255) || !in(val_max, 255) || val_min > val_max) {
+    return fail("marker value needs 0 <= min <= max <= 255");
+  }
+  if (!(min_area_px >= 1)) return fail("marker min_area_px must be >= 1");
+  if (!(second_blob_ratio > 0 && second_blob_ratio <= 1)) {
+    return fail("marker second_blob_ratio must be within (0, 1]");
+  }
+  if (!(min_fill > 0 && min_fill < 1)) return fail("marker min_fill must be within (0, 1)");
+  if (border_margin_px < 0) return fail("marker border_margin_px must be >= 0");
+  return true;
+}
+
+bool CameraSetup::IsValid(std::string* error) const {
+  for (int i = 0; i < 2; ++i) {
+    std::string why;
+    if (!cameras[static_cast<std::size_t>(i)].IsValid(&why)) {
+      if (error) *error = std::string("camera_") + (i == 0 ? "a" : "b") + ": " + why;
+      return false;
+    }
+  }
+  if (!marker.IsValid(error)) return false;
+  if (!(max_reprojection_px > 0)) {
+    if (error) *error = "max_reprojection_px must be > 0";
+    return false;
+  }
+  if (frames_per_measurement < 1 || frames_per_measurement > 100) {
+    if (error) *error = "frames_per_measurement must be within 1..100";
+    return false;
+  }
+  if (!(length_at_rest_mm >= 0) || !std::isfinite(length_at_rest_mm)) {
+    if (error) *error = "length_at_rest_mm must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+void WriteCameras(const std::string& path, const CameraSetup& setup) {
+  std::string why;
+  if (!setup.IsValid(&why)) throw RuntimeError(path + ": refusing to write cameras: " + why);
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "version" << 1;
+  for (int i = 0; i < 2; ++i) {
+    const CameraModel& c = setup.cameras[static_cast<std::size_t>(i)];
+    fs << (i == 0 ? "camera_a" : "camera_b") << "{";
+    fs << "source" << c.source << "width" << c.width_px << "height" << c.height_px;
+    fs << "camera_matrix" << ToCv(c.camera_matrix);
+    fs << "distortion" << DistortionMat(c);
+    fs << "rotation" << ToCv(c.rotation);
+    cv::Mat t;
+    cv::eigen2cv(c.translation_mm, t);
+    fs << "translation_mm" << t;
+    fs << "}";
+  }
+  const MarkerOptions& m = setup.marker;
+  fs << "marker" << "{" << "hue_min" << m.hue_min << "hue_max" << m.hue_max << "sat_min"
+     << m.sat_min << "sat_max" << m.sat_max << "val_min" << m.val_min << "val_max" << m.val_max
+     << "min_area_px" << m.min_area_px << "second_blob_ratio" << m.second_blob_ratio
+     << "min_fill" << m.min_fill << "border_margin_px" << m.border_margin_px << "}";
+  fs << "max_reprojection_px" << setup.max_reprojection_px;
+  fs << "frames_per_measurement" << setup.frames_per_measurement;
+  fs << "length_at_rest_mm" << setup.length_at_rest_mm;
+  WriteFileAtomic(path, fs.releaseAndGetString());
+}
+
+CameraSetup ReadCameras(const std::string& path) {
+  const std::string text = ReadFileOrThrow(path);
+  CameraSetup setup;
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    if (!fs.isOpened()) throw FileError(path, 0, 0, "not a cameras file (YAML/FileStorage)");
+    auto need = [&](const cv::FileNode& parent, const char* key) {
+      cv::FileNode n = parent[key];
+      if (n.empty()) throw FileError(path, 0, 0, std::string("missing key '") + key + "'");
+      return n;
+    };
+    auto matrix = [&](const cv::FileNode& parent, const char* key, int rows, int cols) {
+      cv::Mat m;
+      need(parent, key) >> m;
+      if (m.rows * m.cols != rows * cols || m.channels() != 1) {
+        throw FileError(path, 0, 0, std::string("'") + key + "' must be a " +
+                                        std::to_string(rows) + "x" + std::to_string(cols) +
+                                        " matrix");
+      }
+      m.convertTo(m, CV_64F);
+      return m.reshape(1, rows);
+    };
+    for (int i = 0; i < 2; ++i) {
+      CameraModel& c = setup.cameras[static_cast<std::size_t>(i)];
+      const cv::FileNode node = need(fs.root(), i == 0 ? "camera_a" : "camera_b");
+      c.source = static_cast<std::string>(need(node, "source"));
+      c.width_px = static_cast<int>(need(node, "width"));
+      c.height_px = static_cast<int>(need(node, "height"));
+      cv::cv2eigen(matrix(node, "camera_matrix", 3, 3), c.camera_matrix);
+      cv::cv2eigen(matrix(node, "rotation", 3, 3), c.rotation);
+      cv::cv2eigen(matrix(node, "translation_mm", 3, 1), c.translation_mm);
+      cv::Mat d;
+      need(node, "distortion") >> d;
+      d.convertTo(d, CV_64F);
+      c.distortion.assign(d.begin<double>(), d.end<double>());
+    }
+    const cv::FileNode m = fs["marker"];
+    if (!m.empty()) {
+      auto get_int = [&](const char* key, int* v) {
+        if (!m[key].empty()) *v = static_cast<int>(m[key]);
+      };
+      auto get_double = [&](const char* key, double* v) {
+        if (!m[key].empty()) *v = static_cast<double>(m[key]);
+      };
+      get_int("hue_min", &setup.marker.hue_min);
+      get_int("hue_max", &setup.marker.hue_max);
+      get_int("sat_min", &setup.marker.sat_min);
+      get_int("sat_max", &setup.marker.sat_max);
+      get_int("val_min", &setup.marker.val_min);
+      get_int("val_max", &setup.marker.val_max);
+      get_double("min_area_px", &setup.marker.min_area_px);
+      get_double("second_blob_ratio", &setup.marker.second_blob_ratio);
+      get_double("min_fill", &setup.marker.min_fill);
+      get_int("border_margin_px", &setup.marker.border_margin_px);
+    }
+    if (!fs["max_reprojection_px"].empty()) {
+      setup.max_reprojection_px = static_cast<double>(fs["max_reprojection_px"]);
+    }
+    if (!fs["frames_per_measurement"].empty()) {
+      setup.frames_per_measurement = static_cast<int>(fs["frames_per_measurement"]);
+    }
+    if (!fs["length_at_rest_mm"].empty()) {
+      setup.length_at_rest_mm = static_cast<double>(fs["length_at_rest_mm"]);
+    }
+  } catch (const cv::Exception& e) {
+    throw FileError(path, 0, 0, "cannot parse the cameras file: " + std::string(e.err));
+  }
+  std::string why;
+  if (!setup.IsValid(&why)) throw FileError(path, 0, 0, why);
+  return setup;
+}
+
+Eigen::Vector2d ProjectPoint(const CameraModel& camera, const Vec3& point_mm) {
+  std::vector<cv::Point3d> obj{cv::Point3d(point_mm[0], point_mm[1], point_mm[2])};
+  cv::Mat rvec, tvec;
+  cv::Rodrigues(ToCv(camera.rotation), rvec);
+  cv::eigen2cv(camera.translation_mm, tvec);
+  std::vector<cv::Point2d> img;
+  cv::projectPoints(obj, rvec, tvec, ToCv(camera.camera_matrix), DistortionMat(camera), img);
+  return Eigen::Vector2d(img[0].x, img[0].y);
+}
+
+bool Triangulate(const CameraSetup& setup, const Eigen::Vector2d& px_a,
+                 const Eigen::Vector2d& px_b, Vec3* point_mm, double* reprojection_px) {
+  std::array<cv::Mat, 2> undistorted;
+  std::array<cv::Mat, 2> proj;
+  const std::array<Eigen::Vector2d, 2> px{px_a, px_b};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const CameraModel& c = setup.cameras[i];
+    std::vector<cv::Point2d> in{cv::Point2d(px[i][0], px[i][1])}, out;
+    const cv::Mat k = ToCv(c.camera_matrix);
+    cv::undistortPoints(in, out, k, DistortionMat(c), cv::noArray(), k);
+    undistorted[i] = (cv::Mat_<double>(2, 1) << out[0].x, out[0].y);
+    cv::eigen2cv(c.Projection(), proj[i]);
+  }
+  cv::Mat x4;
+  cv::triangulatePoints(proj[0], proj[1], undistorted[0], undistorted[1], x4);
+  x4.convertTo(x4, CV_64F);
+  const double w = x4.at<double>(3, 0);
+  if (!(std::abs(w) > 1e-12)) return false;
+  const Vec3 p(x4.at<double>(0, 0) / w, x4.at<double>(1, 0) / w, x4.at<double>(2, 0) / w);
+  if (!p.allFinite()) return false;
+  double worst = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const CameraModel& c = setup.cameras[i];
+    if ((c.rotation * p + c.translation_mm)[2] <= 0) return false;  // behind the camera
+    worst = std::max(worst, (ProjectPoint(c, p) - px[i]).norm());
+  }
+  *point_mm = p;
+  if (reprojection_px) *reprojection_px = worst;
+  return true;
+}
+
+bool CameraCalibrationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (cols < 3 || rows < 3) return fail("the board needs at least 3x3 inner corners");
+  if (cols == rows) return fail("use a board with different inner-corner counts (e.g. 9x6)");
+  if (!(square_mm > 0) || !std::isfinite(square_mm)) return fail("square size must be > 0 mm");
+  if (!origin_mm.allFinite() || !x_axis.allFinite() || !y_axis.allFinite()) {
+    return fail("board pose must be finite");
+  }
+  if (x_axis.norm() < 1e-9 || y_axis.norm() < 1e-9 ||
+      x_axis.normalized().cross(y_axis.normalized()).norm() < 0.5) {
+    return fail("board axes must be non-zero and far from parallel");
+  }
+  return true;
+}
+
+std::string CameraCalibrationSummary::BriefReport() const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "camera a: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n"
+                "camera b: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n"
+                "reference corners triangulated: rms %.3f mm\n",
+                views_used[0], rms_px[0], reference_rms_px[0], centres_mm[0][0], centres_mm[0][1],
+                centres_mm[0][2], views_used[1], rms_px[1], reference_rms_px[1], centres_mm[1][0],
+                centres_mm[1][1], centres_mm[1][2], stereo_rms_mm);
+  return buf;
+}
+
+namespace {
+
+cv::Mat ReadGray(const std::string& path, cv::Size* size) {
+  // ReadFileOrThrow gives the one-line error for a missing file.
+  const std::string bytes = ReadFileOrThrow(path);
+  cv::Mat img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U,
+                                     const_cast<char*>(bytes.data())),
+                             cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw FileError(path, 0, 0, "not an image OpenCV can read");
+  if (size->width == 0) {
+    *size = img.size();
+  } else if (img.size() != *size) {
+    throw FileError(path, 0, 0, "image size differs from the camera's other images");
+  }
+  return img;
+}
+
+bool FindCorners(const cv::Mat& gray, const CameraCalibrationOptions& o, std::vector<cv::Point2f>* c) {
+  const cv::Size pattern(o.cols, o.rows);
+  if (!cv::findChessboardCorners(gray, pattern, *c,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    return false;
+  }
+  cv::cornerSubPix(gray, *c, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+  return true;
+}
+
+}  // namespace
+
+CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCalibrationOptions& options,
+                             CameraCalibrationSummary* summary) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("cameras calibrate: " + why);
+  CameraCalibrationSummary s;
+  std::vector<cv::Point3f> board;
+  for (int r = 0; r < options.rows; ++r) {
+    for (int c = 0; c < options.cols; ++c) {
+      board.emplace_back(static_cast<float>(c * options.square_mm),
+                         static_cast<float>(r * options.square_mm), 0.f);
+    }
+  }
+  const Vec3 ex = options.x_axis.normalized();
+  const Vec3 ey = (options.y_axis - options.y_axis.dot(ex) * ex).normalized();
+  Mat3 rig_from_board;
+  rig_from_board << ex, ey, ex.cross(ey);
+  std::vector<Vec3> board_in_rig;
+  for (const auto& p : board) board_in_rig.push_back(options.origin_mm + rig_from_board * Vec3(p.x, p.y, 0));
+
+  CameraSetup setup;
+  std::array<std::vector<cv::Point2f>, 2> reference;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const char* name = i == 0 ? "a" : "b";
+    cv::Size size;
+    std::vector<std::vector<cv::Point3f>> obj;
+    std::vector<std::vector<cv::Point2f>> img;
+    for (const std::string& path : views.images[i]) {
+      std::vector<cv::Point2f> corners;
+      if (FindCorners(ReadGray(path, &size), options, &corners)) {
+        obj.push_back(board);
+        img.push_back(corners);
+      }
+    }
+    if (obj.size() < 3) {
+      throw InputError(std::string("cameras calibrate: camera ") + name + ": the board (" +
+                       std::to_string(options.cols) + "x" + std::to_string(options.rows) +
+                       " inner corners) was found in " + std::to_string(obj.size()) + " of " +
+                       std::to_string(views.images[i].size()) + " images; at least 3 are needed");
+    }
+    cv::Mat k, d;
+    std::vector<cv::Mat> rvecs, tvecs;
+    s.rms_px[i] = cv::calibrateCamera(obj, img, size, k, d, rvecs, tvecs, cv::CALIB_FIX_K3);
+    s.views_used[i] = static_cast<int>(obj.size());
+    CameraModel& cam = setup.cameras[i];
+    cam.source = views.sources[i];
+    cam.width_px = size.width;
+    cam.height_px = size.height;
+    cv::cv2eigen(k, cam.camera_matrix);
+    d.convertTo(d, CV_64F);
+    cam.distortion.assign(d.begin<double>(), d.end<double>());
+    if (!FindCorners(ReadGray(views.reference[i], &size), options, &reference[i])) {
+      throw FileError(views.reference[i], 0, 0, "the board was not found in this reference image");
+    }
+  }
+  if (options.reverse_a) std::reverse(reference[0].begin(), reference[0].end());
+  auto pose = [&](std::size_t i, const std::vector<cv::Point2f>& corners) {
+    CameraModel& cam = setup.cameras[i];
+    cv::Mat rvec, tvec, r;
+    cv::solvePnP(board, corners, ToCv(cam.camera_matrix), DistortionMat(cam), rvec, tvec);
+    cv::Rodrigues(rvec, r);
+    Mat3 cam_from_board;
+    Vec3 t;
+    cv::cv2eigen(r, cam_from_board);
+    cv::cv2eigen(tvec, t);
+    cam.rotation = cam_from_board * rig_from_board.transpose();
+    cam.translation_mm = t - cam.rotation * options.origin_mm;
+    double sq = 0;
+    for (std::size_t j = 0; j < board.size(); ++j) {
+      sq += (ProjectPoint(cam, board_in_rig[j]) - Eigen::Vector2d(corners[j].x, corners[j].y))
+                .squaredNorm();
+    }
+    return std::sqrt(sq / static_cast<double>(board.size()));
+  };
+  auto stereo_rms = [&](const std::vector<cv::Point2f>& b) {
+    double sq = 0;
+    for (std::size_t j = 0; j < board.size(); ++j) {
+      Vec3 p;
+      if (!Triangulate(setup, Eigen::Vector2d(reference[0][j].x, reference[0][j].y),
+                       Eigen::Vector2d(b[j].x, b[j].y), &p, nullptr)) {
+        return std::numeric_limits<double>::infinity();
+      }
+      sq += (p - board_in_rig[j]).squaredNorm();
+    }
+    return std::sqrt(sq / static_cast<double>(board.size()));
+  };
+  s.reference_rms_px[0] = pose(0, reference[0]);
+  // findChessboardCorners may list the corners from either end: take camera
+  // b's order that agrees with camera a.
+  std::vector<cv::Point2f> reversed(reference[1].rbegin(), reference[1].rend());
+  s.reference_rms_px[1] = pose(1, reversed);
+  const double rms_reversed = stereo_rms(reversed);
+  const CameraModel b_reversed = setup.cameras[1];
+  s.reference_rms_px[1] = pose(1, reference[1]);
+  s.stereo_rms_mm = stereo_rms(reference[1]);
+  if (rms_reversed < s.stereo_rms_mm) {
+    setup.cameras[1] = b_reversed;
+    s.stereo_rms_mm = rms_reversed;
+    s.reference_rms_px[1] = pose(1, reversed);
+  }
+  for (std::size_t i = 0; i < 2; ++i) s.centres_mm[i] = setup.cameras[i].CentreMm();
+  if (!setup.IsValid(&why)) throw RuntimeError("cameras calibrate: " + why);
+  if (summary) *summary = s;
+  return setup;
+}
+
+}  // namespace softik

@@ -1,0 +1,53 @@
+// Any simulator as a rig: runs COMMAND with /bin/sh and speaks the rig
+// protocol (hw/PROTOCOL.md) over its stdin and stdout, the tip coming from
+// its TIP replies. Its stderr is left to the terminal.
+//
+//   auto rig = StartExecRig("python3 hw/examples/rig_adapter.py", rig_options);
+//
+// Every wait is bounded: replies by reply_timeout_ms, the child's exit by
+// exit_timeout_ms (then SIGTERM, then SIGKILL to its process group).
+#pragma once
+
+#include <sys/types.h>
+
+#include <memory>
+#include <string>
+
+#include "hw/protocol_client.h"
+#include "hw/rig_factory.h"
+
+namespace softik {
+
+struct ExecOptions {
+  ExecOptions();                // simulator defaults: 10 s per reply, 1 retry, no heartbeat
+  ProtocolRigOptions protocol;
+  int exit_timeout_ms = 2000;   // after stdin is closed, before SIGTERM
+
+  bool IsValid(std::string* error) const;
+};
+
+class ExecRig : public ProtocolRig {
+ public:
+  // Starts `command` and connects. Throws an input Error for an empty
+  // command, a runtime Error if it cannot start or does not answer HELLO.
+  ExecRig(const std::string& command, const ExecOptions& options);
+  ~ExecRig() override;
+
+  pid_t pid() const { return pid_; }
+
+ private:
+  std::string ClosedReason() override;
+  // Closes stdin, waits, then terminates the child; idempotent.
+  void Reap() noexcept;
+
+  ExecOptions options_;
+  pid_t pid_ = -1;
+  int to_child_ = -1;
+  int from_child_ = -1;
+  int exit_status_ = -1;  // as from waitpid, once reaped
+};
+
+// The factory's "exec:COMMAND" branch.
+std::unique_ptr<Rig> StartExecRig(const std::string& command, const RigOptions& options);
+
+}  // namespace softik
