@@ -4,7 +4,7 @@
 # Inference and training benchmarks (need the models and trainers).
 if(TARGET softik::solvers)
   add_library(softik_bench_data STATIC bench_data.cc)
-  target_link_libraries(softik_bench_data PUBLIC softik::core)
+  target_link_libraries(softik_bench_data PUBLIC softik::core PRIVATE softik::hw)
   target_include_directories(softik_bench_data PUBLIC ${PROJECT_SOURCE_DIR})
   softik_target_defaults(softik_bench_data)
 
@@ -27,3 +27,8 @@ if(TARGET softik::studies AND TARGET softik::solvers)
     benchmark::benchmark)
   softik_target_defaults(sweep_bench)
 endif()
+
+# The simulated rig: one equilibrium solve and whole collections (hw/).
+add_executable(softik_sim_rig_bench sim_rig_bench.cc)
+target_link_libraries(softik_sim_rig_bench PRIVATE softik::hw benchmark::benchmark_main)
+softik_target_defaults(softik_sim_rig_bench)

@@ -1,20 +1,28 @@
 #include "bench/bench_data.h"
 
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 
-#include "core/error.h"
+#include "hw/collect.h"
+#include "hw/rig_factory.h"
 
 namespace softik::bench {
 namespace {
 
-BenchData Load() {
+constexpr std::uint64_t kSeed = 7;
+
+SampleFile Samples() {
   const char* path = std::getenv("SOFTIK_BENCH_SAMPLES");
-  if (path == nullptr || *path == '\0') {
-    throw InputError("set SOFTIK_BENCH_SAMPLES to a samples file (softik collect grid --seed 7)");
-  }
+  if (path != nullptr && *path != '\0') return ReadSamples(path);
+  RigOptions options;  // `softik collect grid --seed 7`: the simulated rig
+  options.seed = kSeed;
+  return CollectGrid(*MakeRig(options), GridProtocol{});
+}
+
+BenchData Load() {
   BenchData d;
-  d.pairs = AverageRepetitions(ReadSamples(path));
+  d.pairs = AverageRepetitions(Samples());
   const Split split = MakeSplit(d.pairs, SplitKind::kPaper);
   d.train = Subset(d.pairs, split.train);
   d.test = Subset(d.pairs, split.test);
