@@ -15,6 +15,12 @@ if(TARGET softik::solvers)
     softik_target_defaults(${name})
   endforeach()
 
+  # The LM trainer's linear-solver cost, on Ceres directly.
+  add_executable(lm_linear_solver_bench lm_linear_solver_bench.cc)
+  target_link_libraries(lm_linear_solver_bench PRIVATE softik_bench_data softik::solvers
+    Ceres::ceres benchmark::benchmark)
+  softik_target_defaults(lm_linear_solver_bench)
+
   add_executable(softik_train_bench softik_train_bench.cc)
   target_link_libraries(softik_train_bench PRIVATE softik::solvers CLI11::CLI11
     nlohmann_json::nlohmann_json)

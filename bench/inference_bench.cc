@@ -31,7 +31,9 @@ std::vector<Vec3> PressurePath(const ForwardModel& forward, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) {
     const double t = 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(n);
     Vec3 p;
-    for (int i = 0; i < 3; ++i) p[i] = 100.0 + 60.0 * std::sin(t + 2.0 * std::numbers::pi * i / 3.0);
+    for (int i = 0; i < 3; ++i) {
+      p[i] = 100.0 + 60.0 * std::sin(t + 2.0 * std::numbers::pi * i / 3.0);
+    }
     tips.push_back(forward.Tip(p));
   }
   return tips;

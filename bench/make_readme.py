@@ -3,9 +3,9 @@ directory; every figure in the README comes from those files.
 
   /usr/bin/python3 bench/make_readme.py bench/results > bench/README.md
 
-Inputs: machine.json, {inference,train,sweep}_bench.json (Google Benchmark
-JSON with every repetition), peers.json (bench/run_peers.py), study_time.txt
-(/usr/bin/time -v of `softik study paper`).
+Inputs: machine.json, {inference,train,sweep,lm_linear_solver}_bench.json
+(Google Benchmark JSON with every repetition), peers.json
+(bench/run_peers.py), study_time.txt (/usr/bin/time -v of `softik study paper`).
 """
 
 import json
@@ -80,7 +80,7 @@ class Gbench:
         return [r[key] for r in self.runs.get(name, []) if key in r]
 
 
-def benchmark_rows(inference, train, sweep):
+def benchmark_rows(inference, train, sweep, lm_solver):
     """(figure, median [range], unit, target text, verdict) rows."""
     rows = []
 
@@ -125,6 +125,12 @@ def benchmark_rows(inference, train, sweep):
                                                                          "iterations")
     add("LM 3-13-3, time per iteration (to convergence)",
         [t / ms / it for t, it in zip(conv_s, conv_it) if it > 0], "ms")
+    for solver in ("dense_qr", "dense_normal_cholesky"):
+        name = f"BM_LmLinearSolver/{solver}"
+        mse = lm_solver.counter(name, "train_mse")
+        extra = f" (MSE {fmt(mse[0], 4)} after 40)" if mse else ""
+        add(f"Ceres LM per iteration with {solver.upper()}{extra}",
+            [x / ms for x in lm_solver.counter(name, "s_per_iteration")], "ms")
     t1 = sweep.seconds("BM_HiddenSweep/threads:1/real_time", "real_time")
     t2 = sweep.seconds("BM_HiddenSweep/threads:2/real_time", "real_time")
     n = sweep.counter("BM_HiddenSweep/threads:1/real_time", "trainings")
@@ -152,7 +158,8 @@ def peer_section(peers):
     target = peers["target_mse"]
     methods = peers["methods"]
     seeds = peers["seeds"]
-    lines.append(f"Same data ({peers['data']}), paper split (108 train / 108 test pairs), z-score "
+    lines.append(f"Same data ({peers['data']}), paper split ({peers['n_train']} training / "
+                 f"{peers['n_test']} test pairs), z-score "
                  "standardisation with the training rows' statistics, 3-13-3 logistic network. "
                  f"{peers['rounds']} rounds, methods in rotated order each round; round r seeds "
                  f"every method with seed {seeds[0]} + r, so each figure is the median "
@@ -161,9 +168,9 @@ def peer_section(peers):
                  "start-up excluded).")
     lines.append("")
     lines.append("Loss, the same for all: **training MSE on the standardised outputs**, the mean "
-                 "over the 108 rows and 3 outputs of (prediction − target)². Test R² is CLI.md's "
-                 "(mean over the three chambers) and MAPE excludes 0 kPa targets, both on the 108 "
-                 "test rows in kPa, predictions clipped to 0:200 kPa.")
+                 "over the training rows and 3 outputs of (prediction − target)². Test R² is "
+                 "CLI.md's (mean over the three chambers) and MAPE excludes 0 kPa targets, both "
+                 "on the test rows in kPa, predictions clipped to 0:200 kPa.")
     lines.append("")
     lines.append(f"Target loss: **MSE {fmt(target, 4)}**, the median final loss of the best peer "
                  f"({peers['best_peer']}).")
@@ -229,6 +236,7 @@ def main():
     inference = Gbench(os.path.join(results, "inference_bench.json"))
     train = Gbench(os.path.join(results, "train_bench.json"))
     sweep = Gbench(os.path.join(results, "sweep_bench.json"))
+    lm_solver = Gbench(os.path.join(results, "lm_linear_solver_bench.json"))
     out = []
     out.append("# softik benchmarks")
     out.append("")
@@ -252,7 +260,7 @@ def main():
     out.append("")
     out.append("| figure | median [min–max] | unit | target | verdict |")
     out.append("|---|---|---|---|---|")
-    for label, value, unit, target, ver in benchmark_rows(inference, train, sweep):
+    for label, value, unit, target, ver in benchmark_rows(inference, train, sweep, lm_solver):
         out.append(f"| {label} | {value} | {unit} | {target} | {ver} |")
     out.append("")
     out.append("## softik against scikit-learn and PyTorch")
@@ -270,7 +278,8 @@ def main():
     out.append("## How it is measured")
     out.append("")
     out.append("- `bench/run` builds the release preset (`scripts/setup release`), writes the "
-               "samples file, runs `inference_bench`, `train_bench` and `sweep_bench` with "
+               "samples file, runs `inference_bench`, `train_bench`, `lm_linear_solver_bench` "
+               "and `sweep_bench` with "
                "`--benchmark_repetitions`, then `bench/run_peers.py`, then `/usr/bin/time -v "
                "softik study paper`, and regenerates this file with `bench/make_readme.py`.")
     out.append("- Peer settings: sklearn MLPRegressor lbfgs (max_iter 2000, defaults otherwise) "

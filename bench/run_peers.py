@@ -106,7 +106,8 @@ def main():
                for name, results in runs.items()}
     report = {"target_mse": target, "best_peer": best_peer, "rounds": args.rounds,
               "seeds": [args.seed + r for r in range(args.rounds)],
-              "data": os.path.basename(args.data), "methods": methods}
+              "data": os.path.basename(args.data), "n_train": runs["softik-lm"][0]["n_train"],
+              "n_test": runs["softik-lm"][0]["n_test"], "methods": methods}
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w", encoding="utf-8") as f:
         json.dump(report, f, indent=1)
