@@ -167,5 +167,38 @@ TEST_F(BpCliTest, BadModelFilesAreRefusedWithExit2) {
   }
 }
 
+// The simulated rig's grid (softik collect grid), the paper's split.
+TEST(BpSimGridTest, PaperSplitReachesTheGoalAndTheAccuracyTargets) {
+  ScratchDir dir;
+  auto r = RunSoftik("collect grid --out grid.csv --seed 1", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+
+  // The paper's settings: LM reaches N_P = 0.01 well within N_T = 500.
+  r = RunSoftik("train --data grid.csv --out paper.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto paper = ParseJson(r.out);
+  EXPECT_EQ(paper["termination"], "goal reached");
+  EXPECT_LE(paper["train_loss"].get<double>(), 0.01);
+  EXPECT_LT(paper["iterations"].get<int>(), 500);
+
+  // A tighter goal: R^2 >= 0.98 and MAPE <= 5 % on the test levels.
+  r = RunSoftik("train --data grid.csv --out bp.json --goal 0.001 --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunSoftik("evaluate --model bp.json --data grid.csv --split paper --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto eval = ParseJson(r.out);
+  EXPECT_EQ(eval["n_pairs"], 324);
+  EXPECT_EQ(eval["n_zero_excluded"], 36);
+  EXPECT_GE(eval["r2"].get<double>(), 0.98) << r.out;
+  EXPECT_LE(eval["mape_pct"].get<double>(), 5.0) << r.out;
+
+  // Gradient descent with the paper's eta = 0.01 lowers the loss.
+  r = RunSoftik("train --data grid.csv --out gd.json --solver gd --lr 0.01 --epochs 100 --json",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto gd = ParseJson(r.out);
+  EXPECT_LT(gd["train_loss"].get<double>(), gd["initial_loss"].get<double>());
+}
+
 }  // namespace
 }  // namespace softik
