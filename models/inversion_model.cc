@@ -152,6 +152,12 @@ std::string InversionModel::name() const {
 }
 
 InversionModel::Solution InversionModel::Solve(const Vec3& tip_mm, const Vec3* start_kpa) const {
+  Solution sol;
+  if (!tip_mm.allFinite()) {
+    sol.pressures_kpa = Vec3::Constant(limits().safe_kpa());
+    sol.residual_mm = std::numeric_limits<double>::infinity();
+    return sol;
+  }
   ObjectiveData data;
   data.forward = forward_.get();
   data.target = tip_mm;
@@ -168,12 +174,6 @@ InversionModel::Solution InversionModel::Solve(const Vec3& tip_mm, const Vec3* s
   const double early_f = 0.5 * options_.early_exit_mm * options_.early_exit_mm;
   if (early_f > 0.0) opt.set_stopval(early_f);
 
-  Solution sol;
-  if (!tip_mm.allFinite()) {
-    sol.pressures_kpa = Vec3::Constant(limits().safe_kpa());
-    sol.residual_mm = std::numeric_limits<double>::infinity();
-    return sol;
-  }
   std::vector<double> x(3);
   const int n_starts = start_kpa != nullptr ? 1 : options_.starts;
   for (int s = 0; s < n_starts; ++s) {

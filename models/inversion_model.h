@@ -30,9 +30,10 @@ struct InversionOptions {
   double tolerance_mm = 1.0;      // reachable iff the best |f(p) - target| <= this
   int max_evaluations = 200;      // per start
   double xtol_rel = 1e-10;        // relative tolerance on the (normalised) pressures
-  // Cold starts: the box centre, then the 8 points at 1/4 and 3/4 of the box
-  // per chamber, then the 8 corners (at most 17); stops early as soon as a
-  // start reaches `early_exit_mm`.
+  // Cold starts, deterministic: the box centre, then the 8 points at 1/4 and
+  // 3/4 of the box per chamber, then the 8 near-corners at 1/10 and 9/10 (at
+  // most 17); stops early as soon as a start reaches `early_exit_mm`. The best
+  // start wins.
   int starts = 9;
   double early_exit_mm = 1e-6;
 
