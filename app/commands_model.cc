@@ -17,6 +17,7 @@
 #include "core/metrics.h"
 #include "core/parallel.h"
 #include "core/version.h"
+#include "models/ensemble_model.h"
 #include "models/model_file.h"
 #include "solvers/train_bp.h"
 
@@ -82,15 +83,25 @@ void RunPredict(const PredictArgs& args) {
     clamped += predictions[i].status == PredictionStatus::kClamped;
     unreachable += predictions[i].status == PredictionStatus::kUnreachable;
   }
-  WritePredictions(args.out_path, rows,
-                   {"softik " + std::string(kVersion) + " predict",
-                    "model: " + args.model_path + " kind=" + std::string(loaded.model->kind()) +
-                        " name=" + loaded.model->name() +
-                        " limits=" + loaded.model->limits().ToString(),
-                    std::string("targets: ") + args.targets_path +
-                        (path ? " (path, warm-started)" : " (independent)")});
+  const std::vector<std::string> comments = {
+      "softik " + std::string(kVersion) + " predict",
+      "model: " + args.model_path + " kind=" + std::string(loaded.model->kind()) +
+          " name=" + loaded.model->name() + " limits=" + loaded.model->limits().ToString(),
+      std::string("targets: ") + args.targets_path +
+          (path ? " (path, warm-started)" : " (independent)")};
+  // An ensemble adds its per-target uncertainty and a flag (models/ensemble_model.h).
+  const auto* ensemble = dynamic_cast<const EnsembleModel*>(loaded.model.get());
+  int flagged = 0;
+  if (ensemble != nullptr) {
+    WriteEnsemblePredictions(args.out_path, *ensemble, targets, comments);
+    for (const auto& t : targets) flagged += ensemble->PredictWithUncertainty(t.tip_mm).high_uncertainty;
+  } else {
+    WritePredictions(args.out_path, rows, comments);
+  }
   std::cout << "wrote " << rows.size() << " predictions to " << args.out_path << " ("
-            << clamped << " clamped, " << unreachable << " unreachable)\n";
+            << clamped << " clamped, " << unreachable << " unreachable"
+            << (ensemble != nullptr ? ", " + std::to_string(flagged) + " high-uncertainty" : "")
+            << ")\n";
 }
 
 struct EvaluateArgs {

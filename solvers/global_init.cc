@@ -81,16 +81,31 @@ double ValidationR2(const BpNetwork& net, const Pairs& validation, const Pressur
   return ComputePressureMetrics(predicted, validation.pressures_kpa, limits).r2;
 }
 
-double SecondsToTarget(const std::vector<InitComparisonEntry>& entries, double target) {
+// Cumulative cost (seconds or operations) when the best-so-far R^2 reaches `target`.
+double CostToTarget(const std::vector<InitComparisonEntry>& entries, double target, bool operations) {
   double best = -std::numeric_limits<double>::infinity();
   for (const auto& e : entries) {
     best = std::max(best, e.validation_r2);
-    if (best >= target) return e.cumulative_seconds;
+    if (best >= target) return operations ? e.cumulative_operations : e.cumulative_seconds;
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+bool NoLater(double a, double b) {
+  return std::isfinite(a) && (!std::isfinite(b) || a <= b);
+}
+
 }  // namespace
+
+double LossEvaluationOperations(int hidden, int rows) {
+  return static_cast<double>(rows) * (32.0 * hidden + 3.0);
+}
+
+double LmIterationOperations(int hidden, int rows) {
+  const double p = BpNumParameters(hidden);
+  return static_cast<double>(rows) * 74.0 * hidden + LossEvaluationOperations(hidden, rows) +
+         6.0 * static_cast<double>(rows) * p * p;
+}
 
 bool GlobalInitOptions::IsValid(std::string* error) const {
   nlopt::algorithm a;
@@ -133,6 +148,7 @@ std::vector<double> GlobalInitMinimise(const StandardisedData& data,
   // can only improve on what LM would start from.
   std::vector<double> x = InitialParameters(lm, 0);
   for (double& v : x) v = std::clamp(v, -options.bound, options.bound);
+  Evaluate(n, x.data(), nullptr, &objective);  // the search never ends worse than its start
   {
     nlopt::srand(lm.seed);
     nlopt::opt opt(algorithm, n);
@@ -200,7 +216,8 @@ InitComparison CompareInitialisation(const Pairs& fit, const Pairs& validation,
   Standardisation in, out;
   const StandardisedData data = Standardise(fit.tips_mm, fit.pressures_kpa, &in, &out);
   InitComparison c;
-  double ms_total = 0.0, gl_total = 0.0;
+  const int rows = static_cast<int>(data.size());
+  double ms_total = 0.0, gl_total = 0.0, ms_ops_total = 0.0, gl_ops_total = 0.0;
   for (int m = options.from; m <= options.to; ++m) {
     TrainerOptions o = options.lm;
     o.hidden = m;
@@ -208,15 +225,20 @@ InitComparison CompareInitialisation(const Pairs& fit, const Pairs& validation,
     o.num_threads = 1;
     o.seed = options.lm.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(m));
     const auto trainer = MakeTrainer(o);
+    const double lm_iter_ops = LmIterationOperations(m, rows);
+    const double eval_ops = LossEvaluationOperations(m, rows);
     // Multi-start LM: lm_restarts seeded starts, the lowest training MSE wins.
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<double> best_params;
     double best_mse = std::numeric_limits<double>::infinity();
     double first_seconds = 0.0;
+    int iterations = 0, extra_iterations = 0;
     for (int r = 0; r < options.lm_restarts; ++r) {
       std::vector<double> p = InitialParameters(o, r);
       const TrainingRun run = trainer->Minimise(data, &p);
       if (r == 0) first_seconds = SecondsSince(t0);
+      iterations += run.iterations;
+      if (r > 0) extra_iterations += run.iterations;
       const double mse = std::isfinite(run.final_mse) ? run.final_mse
                                                       : std::numeric_limits<double>::infinity();
       if (best_params.empty() || mse < best_mse) {
@@ -228,11 +250,29 @@ InitComparison CompareInitialisation(const Pairs& fit, const Pairs& validation,
     BpNetwork net(m, in, out);
     net.set_parameters(best_params);
     ms_total += ms_seconds;
-    c.multistart.push_back({m, ValidationR2(net, validation, limits), best_mse, ms_seconds, ms_total});
+    const double ms_ops = iterations * lm_iter_ops;
+    ms_ops_total += ms_ops;
+    InitComparisonEntry me;
+    me.hidden = m;
+    me.validation_r2 = ValidationR2(net, validation, limits);
+    me.train_mse = best_mse;
+    me.seconds = ms_seconds;
+    me.cumulative_seconds = ms_total;
+    me.operations = ms_ops;
+    me.cumulative_operations = ms_ops_total;
+    me.lm_iterations = iterations;
+    c.multistart.push_back(me);
 
-    // Global search with the time the extra starts took, then one LM run.
+    // Global search with what the extra starts cost, then one LM run.
     GlobalInitOptions g = options.global;
-    g.max_seconds = std::max(1e-3, ms_seconds - first_seconds);
+    if (options.budget == InitBudget::kEqualTime) {
+      g.max_seconds = std::max(1e-3, ms_seconds - first_seconds);
+    } else {
+      g.max_seconds = 0.0;
+      const double evals = std::floor(extra_iterations * lm_iter_ops / eval_ops);
+      g.max_evaluations = static_cast<int>(
+          std::clamp(evals, 10.0, static_cast<double>(options.global.max_evaluations)));
+    }
     const auto t1 = std::chrono::steady_clock::now();
     GlobalInitSummary gs;
     const std::vector<double> gp = GlobalInitMinimise(data, g, o, &gs);
@@ -240,8 +280,19 @@ InitComparison CompareInitialisation(const Pairs& fit, const Pairs& validation,
     BpNetwork gnet(m, in, out);
     gnet.set_parameters(gp);
     gl_total += gl_seconds;
-    c.global.push_back(
-        {m, ValidationR2(gnet, validation, limits), gs.refine.final_mse, gl_seconds, gl_total});
+    const double gl_ops = gs.evaluations * eval_ops + gs.refine.iterations * lm_iter_ops;
+    gl_ops_total += gl_ops;
+    InitComparisonEntry ge;
+    ge.hidden = m;
+    ge.validation_r2 = ValidationR2(gnet, validation, limits);
+    ge.train_mse = gs.refine.final_mse;
+    ge.seconds = gl_seconds;
+    ge.cumulative_seconds = gl_total;
+    ge.operations = gl_ops;
+    ge.cumulative_operations = gl_ops_total;
+    ge.lm_iterations = gs.refine.iterations;
+    ge.evaluations = gs.evaluations;
+    c.global.push_back(ge);
   }
   c.multistart_best_r2 = -std::numeric_limits<double>::infinity();
   c.global_best_r2 = -std::numeric_limits<double>::infinity();
@@ -249,11 +300,13 @@ InitComparison CompareInitialisation(const Pairs& fit, const Pairs& validation,
   for (const auto& e : c.global) c.global_best_r2 = std::max(c.global_best_r2, e.validation_r2);
   c.best_r2 = std::max(c.multistart_best_r2, c.global_best_r2);
   c.target_r2 = c.best_r2 - options.r2_tolerance;
-  c.multistart_seconds_to_target = SecondsToTarget(c.multistart, c.target_r2);
-  c.global_seconds_to_target = SecondsToTarget(c.global, c.target_r2);
-  c.global_no_later = std::isfinite(c.global_seconds_to_target) &&
-                      (!std::isfinite(c.multistart_seconds_to_target) ||
-                       c.global_seconds_to_target <= c.multistart_seconds_to_target);
+  c.multistart_seconds_to_target = CostToTarget(c.multistart, c.target_r2, false);
+  c.global_seconds_to_target = CostToTarget(c.global, c.target_r2, false);
+  c.multistart_operations_to_target = CostToTarget(c.multistart, c.target_r2, true);
+  c.global_operations_to_target = CostToTarget(c.global, c.target_r2, true);
+  c.global_no_later = NoLater(c.global_seconds_to_target, c.multistart_seconds_to_target);
+  c.global_no_later_operations =
+      NoLater(c.global_operations_to_target, c.multistart_operations_to_target);
   return c;
 }
 

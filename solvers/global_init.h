@@ -48,14 +48,32 @@ BpNetwork TrainBpGlobal(const std::vector<Vec3>& inputs, const std::vector<Vec3>
                         const GlobalInitOptions& options, const TrainerOptions& lm,
                         GlobalInitSummary* summary);
 
+// How "equal compute" is measured at each hidden size: the global search may
+// spend what multi-start LM spent on its extra starts (lm_restarts - 1),
+// before its own one LM run.
+enum class InitBudget {
+  kEqualTime,        // the same wall time (a time limit on the search)
+  kEqualOperations,  // the same modelled floating-point operations (deterministic)
+};
+
+// Modelled floating-point operations of the BP training steps (m hidden, N
+// rows, P = 7m + 3 weights): one loss evaluation N (32m + 3); one LM
+// iteration a Jacobian by backpropagation N 74m, a trial step's loss, and
+// the dense QR of the 3N x P Jacobian, 6 N P^2.
+double LossEvaluationOperations(int hidden, int rows);
+double LmIterationOperations(int hidden, int rows);
+
 struct InitComparisonOptions {
   int from = 3;             // hidden sizes from..to, in this order
   int to = 13;
   int lm_restarts = 4;      // multi-start LM: random starts per hidden size
-  // Equal compute: at each hidden size the global search may use the wall
-  // time multi-start LM spent on its extra starts (lm_restarts - 1), and at
-  // most global.max_evaluations evaluations, before its one LM refinement.
-  GlobalInitOptions global;
+  InitBudget budget = InitBudget::kEqualOperations;
+  // The search's other limits: global.max_evaluations caps it either way.
+  GlobalInitOptions global = [] {
+    GlobalInitOptions g;
+    g.max_evaluations = 200000;
+    return g;
+  }();
   TrainerOptions lm;        // LM settings (hidden is set per size; seed is the base seed)
   double r2_tolerance = 1e-3;  // "reached" = within this of the best sweep R^2
   bool IsValid(std::string* error) const;
@@ -67,6 +85,10 @@ struct InitComparisonEntry {
   double train_mse = 0.0;
   double seconds = 0.0;         // wall time spent on this size
   double cumulative_seconds = 0.0;
+  double operations = 0.0;      // modelled operations spent on this size
+  double cumulative_operations = 0.0;
+  int lm_iterations = 0;        // LM iterations spent on this size
+  int evaluations = 0;          // global-search loss evaluations (global only)
 };
 
 struct InitComparison {
@@ -78,10 +100,15 @@ struct InitComparison {
   // target (NaN: never within the sweep).
   double multistart_seconds_to_target = 0.0;
   double global_seconds_to_target = 0.0;
+  // The same in modelled operations (deterministic).
+  double multistart_operations_to_target = 0.0;
+  double global_operations_to_target = 0.0;
   double multistart_best_r2 = 0.0;
   double global_best_r2 = 0.0;
-  // True when global search reached the target no later than multi-start LM.
+  // True when global search reached the target no later (in wall time;
+  // in modelled operations) than multi-start LM.
   bool global_no_later = false;
+  bool global_no_later_operations = false;
 };
 
 // Runs both methods over the hidden sizes on `fit` pairs (tip -> pressures),

@@ -119,6 +119,7 @@ std::vector<HistorySample> WithHistory(const SampleFile& file, const PressureLim
     for (int i = 0; i < 3; ++i) {
       h.previous_kpa[i] = limits.safe_kpa();
       for (std::size_t m = n; m-- > 0;) {
+        if (file.rows[m].rep != file.rows[n].rep) break;  // a new pass starts vented
         const double c = file.rows[m].pressures_kpa[i];
         if (std::abs(c - h.commanded_kpa[i]) > 1e-9) {
           h.previous_kpa[i] = c;

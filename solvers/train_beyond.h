@@ -54,7 +54,8 @@ struct HistorySample {
 // The rows of `file` in collection order with their history: for each
 // chamber, the last earlier commanded pressure that differs from this row's
 // (repetitions of one command keep the direction of the move before them);
-// vented (limits.safe_kpa()) before the first change.
+// vented (limits.safe_kpa()) before the first change and at every change of
+// `rep` (hw/collect's grid vents between passes).
 std::vector<HistorySample> WithHistory(const SampleFile& file, const PressureLimits& limits);
 
 struct HysteresisOptions {

@@ -1,6 +1,7 @@
 #include "studies/beyond.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>

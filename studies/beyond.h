@@ -37,7 +37,12 @@ struct BeyondOptions {
   HysteresisOptions hysteresis;
   bool init_comparison = true;    // race global-search init against multi-start LM
   int init_lm_restarts = 4;       // multi-start LM's starts per hidden size
-  GlobalInitOptions global;       // the search; its budget is set per size (equal operations)
+  // The search; its budget is set per size (equal operations), capped here.
+  GlobalInitOptions global = [] {
+    GlobalInitOptions g;
+    g.max_evaluations = 200000;
+    return g;
+  }();
   double r2_tolerance = 1e-3;
   bool IsValid(std::string* error) const;
   // Fewer corrections, members and starts (for --quick and tests).

@@ -1,3 +1,3 @@
 softik_test(softik_beyond_test
-  SOURCES closed_loop_test.cc models_test.cc
+  SOURCES beyond_test.cc closed_loop_test.cc models_test.cc
   DEPS softik::studies softik::solvers softik::models softik_testing)
