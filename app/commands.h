@@ -19,4 +19,7 @@ void RegisterCollectCommands(CLI::App& app);
 // trajectory figure8, drive, sweep hidden|lr, study paper (app/commands_study.cc).
 void RegisterStudyCommands(CLI::App& app);
 
+// cameras calibrate|track, import tracker, rig check (app/commands_rig.cc).
+void RegisterRigCommands(CLI::App& app);
+
 }  // namespace softik::app

@@ -167,7 +167,8 @@ void ProtocolRig::Connect(std::unique_ptr<FdLineChannel> channel) {
                              options_.reply_timeout_ms);
       break;
     } catch (const Error& e) {
-      if (lost_ || Clock::now() >= deadline) {
+      if (lost_) throw RuntimeError(lost_reason_ + ", before it answered HELLO");
+      if (Clock::now() >= deadline) {
         throw RuntimeError(what_ + ": no answer to HELLO within " +
                            std::to_string(options_.connect_timeout_ms) + " ms (" + e.what() +
                            "): is it a softik rig at the right speed?");
