@@ -70,6 +70,7 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     forward = TrainBpForward(train, trainer_options, &s);
     j["iterations"] = s.iterations;
     j["train_loss"] = JsonDouble(s.final_mse);
+    j["train_loss_units"] = "standardised MSE of the forward network";
     j["termination"] = s.termination;
     j["goal_reached"] = s.goal_reached;
     j["solver"] = s.solver;
@@ -89,6 +90,7 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     const double rms = ForwardRmsMm(*forward, train);
     j["iterations"] = 0;
     j["train_loss"] = JsonDouble(rms * rms);
+    j["train_loss_units"] = "mm^2, mean squared tip error of the forward model";
     j["termination"] = "calibrated analytical forward model (no training)";
     opts["calibration"] = args.calibration_path;
     opts["calibration_sha256"] = Sha256OfFile(args.calibration_path);
