@@ -82,8 +82,7 @@ void RegisterTrajectory(CLI::App& app) {
   f8->add_option("--centre-x", a->figure8.centre_x_mm, "centre x, mm")->capture_default_str();
   f8->add_option("--centre-y", a->figure8.centre_y_mm, "centre y, mm")->capture_default_str();
   f8->add_option("--mean-pressure", a->figure8.mean_pressure_kpa,
-                 "z follows the tips of pressures with this mean, kPa")
-      ->capture_default_str();
+                 "z follows the tips of pressures with this mean, kPa (default: the limits' middle)");
   f8->add_option("--margin", a->figure8.margin_pct, "keep pressures this % of the span inside the limits")
       ->capture_default_str();
   f8->add_option("--calibration", a->calibration,

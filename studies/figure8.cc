@@ -70,8 +70,11 @@ bool Figure8Options::IsValid(std::string* error) const {
     *error = "--waypoints must be at most 100000";
     return false;
   }
-  for (double v : {half_width_x_mm, half_width_y_mm, centre_x_mm, centre_y_mm, mean_pressure_kpa,
-                   margin_pct}) {
+  if (std::isinf(mean_pressure_kpa)) {
+    *error = "the figure-8's mean pressure must be finite (or NaN: the middle of the limits)";
+    return false;
+  }
+  for (double v : {half_width_x_mm, half_width_y_mm, centre_x_mm, centre_y_mm, margin_pct}) {
     if (!std::isfinite(v)) {
       *error = "figure-8 options must be finite numbers";
       return false;
@@ -113,10 +116,13 @@ Figure8 MakeFigure8(const Figure8Options& options, const TipFunction& model_tip,
                     const PressureLimits& limits) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
+  const double mean_kpa = std::isnan(options.mean_pressure_kpa)
+                             ? 0.5 * (limits.min_kpa + limits.max_kpa)
+                             : options.mean_pressure_kpa;
   const double margin_kpa = options.margin_pct / 100.0 * limits.span_kpa();
   const double lo = limits.min_kpa + margin_kpa, hi = limits.max_kpa - margin_kpa;
-  if (options.mean_pressure_kpa < lo || options.mean_pressure_kpa > hi) {
-    throw InputError("figure-8 mean pressure " + FormatDouble(options.mean_pressure_kpa) +
+  if (mean_kpa < lo || mean_kpa > hi) {
+    throw InputError("figure-8 mean pressure " + FormatDouble(mean_kpa) +
                      " kPa is outside the safe band [" + FormatDouble(lo) + ", " +
                      FormatDouble(hi) + "] kPa of the limits " + limits.ToString());
   }
@@ -128,14 +134,13 @@ Figure8 MakeFigure8(const Figure8Options& options, const TipFunction& model_tip,
     const Eigen::Vector2d xy(options.centre_x_mm + options.half_width_x_mm * std::sin(t),
                              options.centre_y_mm + options.half_width_y_mm * std::sin(2.0 * t));
     Vec3 tip;
-    const double res = SolveOnSurface(model_tip, options.mean_pressure_kpa, xy, options.reach,
-                                      &uv, &tip);
-    const Vec3 p = PlanePressures(options.mean_pressure_kpa, uv);
+    const double res = SolveOnSurface(model_tip, mean_kpa, xy, options.reach, &uv, &tip);
+    const Vec3 p = PlanePressures(mean_kpa, uv);
     if (res > options.reach.tolerance_mm) {
       throw InputError("figure-8 waypoint " + std::to_string(k) + " at (x, y) = (" +
                        FormatDouble(xy[0]) + ", " + FormatDouble(xy[1]) +
                        ") mm is outside the workspace at mean pressure " +
-                       FormatDouble(options.mean_pressure_kpa) + " kPa (closest tip " +
+                       FormatDouble(mean_kpa) + " kPa (closest tip " +
                        FormatDouble(res) + " mm away); make the figure-8 smaller");
     }
     if (p.minCoeff() < lo || p.maxCoeff() > hi) {
@@ -158,6 +163,7 @@ Figure8 MakeFigure8(const Figure8Options& options, const TipFunction& model_tip,
     f.pressures_kpa.push_back(check.results[k].pressures_kpa);
   }
   f.max_residual_mm = check.max_residual_mm;
+  f.mean_pressure_kpa = mean_kpa;
   f.min_pressure_kpa = f.max_pressure_kpa = f.pressures_kpa.front();
   for (const Vec3& p : f.pressures_kpa) {
     f.min_pressure_kpa = f.min_pressure_kpa.cwiseMin(p);
@@ -169,7 +175,7 @@ Figure8 MakeFigure8(const Figure8Options& options, const TipFunction& model_tip,
           " half_width_y_mm=" + FormatDouble(options.half_width_y_mm) +
           " centre_mm=(" + FormatDouble(options.centre_x_mm) + ", " +
           FormatDouble(options.centre_y_mm) + ")" +
-          " mean_pressure_kpa=" + FormatDouble(options.mean_pressure_kpa),
+          " mean_pressure_kpa=" + FormatDouble(mean_kpa),
       "reachable within limits " + limits.ToString() + ": max residual " +
           FormatDouble(f.max_residual_mm) + " mm (tolerance " +
           FormatDouble(options.reach.tolerance_mm) + " mm)",

@@ -6,6 +6,7 @@
 //   WriteTargets("figure8.csv", ToTargets(f), f.comments);
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,8 +24,8 @@ struct Figure8Options {
   double centre_y_mm = 0.0;
   // z follows the workspace surface of tips whose pressures have this mean:
   // each waypoint's z is the model's tip z for the pressures with that mean
-  // that reach its (x, y).
-  double mean_pressure_kpa = 100.0;
+  // that reach its (x, y). NaN (the default): the middle of the limits.
+  double mean_pressure_kpa = std::numeric_limits<double>::quiet_NaN();
   // The surface's pressures must keep this share of the limits' span (%) from
   // either limit, so the path stays well inside the pressure box.
   double margin_pct = 10.0;
@@ -36,6 +37,7 @@ struct Figure8 {
   std::vector<Vec3> targets_mm;      // in path order
   std::vector<Vec3> pressures_kpa;   // the model's pressures for each target (reachability check)
   double max_residual_mm = 0.0;      // worst reachability residual
+  double mean_pressure_kpa = 0.0;    // the surface's mean pressure (options' or the middle)
   Vec3 min_pressure_kpa = Vec3::Zero();  // componentwise extremes of pressures_kpa
   Vec3 max_pressure_kpa = Vec3::Zero();
   std::vector<std::string> comments;  // provenance for the targets file

@@ -2,6 +2,7 @@
 
 #include <stdlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -498,8 +499,9 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                 hidden_choice.trainer + " trainer, chosen on validation rows) reached a mean position error of " +
                 Fixed(row_of("bp").position.mean_mm, 2) + " mm against the analytical model's " +
                 Fixed(row_of("analytical").position.mean_mm, 2) + " mm: the BP network is " +
-                (bp_ahead ? "ahead of" : "NOT ahead of") + " the analytical model, as in the paper (5.17 mm "
-                "against 6.34 mm). The best model for the rig (the chosen BP network) is in `best.json`; "
+                (bp_ahead ? "ahead of the analytical model, as in the paper"
+                          : "NOT ahead of the analytical model, unlike the paper") +
+                " (5.17 mm against 6.34 mm). The best model for the rig (the chosen BP network) is in `best.json`; "
                 "drive with it by `softik drive --model best`.");
     ReportTable t;
     t.header = {"model", "mean (mm)", "max (mm)", "std (mm)", "mean (% of length)", "MAPE (%)",
@@ -538,7 +540,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                 FormatDouble(options.figure8.centre_y_mm) + " + " + FormatDouble(options.figure8.half_width_y_mm) +
                 " sin 2t mm, " + std::to_string(figure8.targets_mm.size()) + " waypoints from t = 0 to 2 pi "
                 "(the first and last coincide); z follows the workspace: the tip z of the pressures with mean " +
-                FormatDouble(options.figure8.mean_pressure_kpa) + " kPa that reach each (x, y). Every waypoint "
+                FormatDouble(figure8.mean_pressure_kpa) + " kPa that reach each (x, y). Every waypoint "
                 "was checked reachable within the limits " + limits.ToString() + " kPa on " + oracle_name +
                 ": worst residual " + Fixed(figure8.max_residual_mm, 4) + " mm; the pressures span [" +
                 Fixed(figure8.min_pressure_kpa.minCoeff(), 1) + ", " + Fixed(figure8.max_pressure_kpa.maxCoeff(), 1) +
@@ -547,7 +549,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                 "inversion models), commanded waypoint by waypoint through the rig's limit-checked "
                 "interface from vented chambers, and the tip measured " +
                 std::to_string(options.drive.measurements_per_waypoint) +
-                " time(s) per waypoint. Run files: `runs/MODEL.csv` (DATA.md's run format).");
+                " time(s) per waypoint (averaged). Run files: `runs/MODEL.csv` (DATA.md's run format).");
     ReportTable t;
     t.header = {"model", "ok", "clamped", "unreachable"};
     for (std::size_t m = 0; m < models.size(); ++m) {
@@ -591,7 +593,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     ReportSection s;
     s.title = "Pressure prediction on the test rows (Fig. 7)";
     ReportTable t;
-    t.header = {"model", "pairs", "MAPE (%)", "left out (T = 0)", "max APE (%)", "R^2", "RMSE (kPa)",
+    t.header = {"model", "(row, chamber) pairs", "MAPE (%)", "left out (T = 0)", "max APE (%)", "R^2", "RMSE (kPa)",
                 "RMSE (% of span)"};
     for (const auto& r : table1) {
       t.rows.push_back({r.model, std::to_string(r.pressure.n_pairs), Fixed(r.pressure.mape_pct, 2),
@@ -666,7 +668,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                     {"half_width_x_mm", options.figure8.half_width_x_mm},
                     {"half_width_y_mm", options.figure8.half_width_y_mm},
                     {"centre_mm", {options.figure8.centre_x_mm, options.figure8.centre_y_mm}},
-                    {"mean_pressure_kpa", options.figure8.mean_pressure_kpa},
+                    {"mean_pressure_kpa", Num(options.figure8.mean_pressure_kpa)},
                     {"margin_pct", options.figure8.margin_pct}};
     o["measurements_per_waypoint"] = options.drive.measurements_per_waypoint;
     s.Paragraph("Options (the thread count and output directory are left out: neither changes a result):");

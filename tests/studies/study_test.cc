@@ -241,14 +241,20 @@ TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
 
 TEST(Study, FailureLeavesNothingHalfWritten) {
   ScratchDir dir;
+  // Fails before any work: no gnuplot.
   auto r = RunSoftik(std::string("study paper --out s --gnuplot softik-no-such-gnuplot ") + kSmall, dir.path());
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("softik: error:"), std::string::npos) << r.err;
-  std::size_t n = 0;
-  if (fs::exists(dir.path() / "s")) {
-    for (const auto& e : fs::recursive_directory_iterator(dir.path() / "s")) n += 1 + 0 * e.is_regular_file();
-  }
-  EXPECT_EQ(n, 0u) << "a failed study must leave no files";
+  EXPECT_FALSE(fs::exists(dir.path() / "s/report.md"));
+  // Fails after the work directory exists: a malformed data file.
+  softik::testing::WriteText(dir / "bad.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,1,2,oops\n");
+  softik::testing::WriteText(dir / "elong.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,210\n");
+  r = RunSoftik(std::string("study paper --out s ") + kSmall + " --data bad.csv --elongation elong.csv",
+                dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("bad.csv:2:"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(dir.path() / "s"));
+  EXPECT_TRUE(fs::is_empty(dir.path() / "s")) << "a failed study must leave no files, not even its work directory";
   r = RunSoftik("study paper --out s --data only-samples.csv", dir.path());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--elongation"), std::string::npos) << r.err;
