@@ -222,11 +222,19 @@ def memory_section(path):
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", text)
     wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (\S+)", text)
     status = re.search(r"Exit status: (\d+)", text)
+    signal = re.search(r"Command terminated by signal (\d+)", text)
+    nonzero = re.search(r"Command exited with non-zero status (\d+)", text)
+    if signal:
+        outcome = f"**crashed**: terminated by signal {signal.group(1)} (peak up to the crash)"
+    elif nonzero:
+        outcome = f"**failed**: exit status {nonzero.group(1)}"
+    else:
+        outcome = f"exit status {status.group(1) if status else 'n/a'}"
     lines = ["| figure | value |", "|---|---|"]
     lines.append(f"| peak resident memory of `softik study paper` | "
                  f"{fmt(int(rss.group(1)) / 1024.0) if rss else 'n/a'} MiB |")
     lines.append(f"| its wall time (one run, m:ss) | {wall.group(1) if wall else 'n/a'} |")
-    lines.append(f"| its exit status | {status.group(1) if status else 'n/a'} |")
+    lines.append(f"| its outcome | {outcome} |")
     return lines
 
 
