@@ -117,7 +117,9 @@ def benchmark_rows(inference, train, sweep, lm_solver):
     for name, label, target in (("BM_LmToPaperGoal", "LM 3-13-3 to the paper's goal (MSE 0.01)",
                                  TARGET_LM_GOAL_MS),
                                 ("BM_LmToConvergence", "LM 3-13-3 to convergence", None),
-                                ("BM_Gd500", "gradient descent, 500 epochs, lr 0.01", None)):
+                                ("BM_Gd500", "gradient descent, 500 batch epochs, lr 0.01", None),
+                                ("BM_Gd500Online", "gradient descent, 500 online epochs, lr 0.01",
+                                 None)):
         it, mse = train.counter(name, "iterations"), train.counter(name, "train_mse")
         extra = f" ({fmt(it[0])} iterations, MSE {fmt(mse[0])})" if it else ""
         add(label + extra, [x / ms for x in train.seconds(name)], "ms", target)

@@ -1,7 +1,7 @@
 // Training the paper's 3-13-3 network on the 108 training pairs of the paper
 // split: Ceres LM to the paper's goal (training MSE 0.01, standardised) and to
-// convergence, and 500 epochs of the paper's gradient descent (lr 0.01). The
-// counters give the iterations done and the training MSE reached.
+// convergence, and 500 epochs of the paper's gradient descent (lr 0.01; batch
+// and online). The counters give the iterations done and the training MSE.
 //
 //   SOFTIK_BENCH_SAMPLES=samples.csv train_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
@@ -47,9 +47,21 @@ void BM_Gd500(benchmark::State& state) {
   Train(state, o);
 }
 
+// The same with one step per sample (eq. 7 applied online, seeded order).
+void BM_Gd500Online(benchmark::State& state) {
+  TrainerOptions o;
+  o.solver = TrainerKind::kGradientDescent;
+  o.gd_mode = GdMode::kOnline;
+  o.learning_rate = 0.01;
+  o.max_iterations = 500;
+  o.goal_mse = 0.0;
+  Train(state, o);
+}
+
 BENCHMARK(BM_LmToPaperGoal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LmToConvergence)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gd500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Gd500Online)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace softik::bench
