@@ -155,6 +155,23 @@ def reached(values):
     return med, f"{fmt(med)} [{fmt(min(hits))}–{fmt(max(hits))}]{note}"
 
 
+def lm_solver_note(lm_solver):
+    """One computed sentence on the LM linear-solver comparison, or None."""
+    qr = lm_solver.counter("BM_LmLinearSolver/dense_qr", "s_per_iteration")
+    ch = lm_solver.counter("BM_LmLinearSolver/dense_normal_cholesky", "s_per_iteration")
+    mse_qr = lm_solver.counter("BM_LmLinearSolver/dense_qr", "train_mse")
+    mse_ch = lm_solver.counter("BM_LmLinearSolver/dense_normal_cholesky", "train_mse")
+    if not qr or not ch:
+        return None
+    ratio = statistics.median(qr) / statistics.median(ch)
+    same = abs(mse_qr[0] - mse_ch[0]) <= 1e-6 * max(mse_qr[0], 1e-300)
+    return (f"LM's time per iteration is mostly the dense linear solve: with "
+            f"DENSE_NORMAL_CHOLESKY instead of the trainer's DENSE_QR, Ceres is "
+            f"{fmt(ratio)}x faster per iteration on this problem, reaching "
+            f"{'the same' if same else 'a different'} MSE after 40 iterations "
+            f"({fmt(mse_ch[0], 4)} vs {fmt(mse_qr[0], 4)}).")
+
+
 def peer_section(peers):
     lines = []
     target = peers["target_mse"]
@@ -260,6 +277,8 @@ def main():
                f"{machine['loadavg_end']}. The machine is shared: a load near or above the core "
                "count means other work competed for the CPU, so times are inflated; CPU time "
                "(not wall time) is reported where a benchmark runs on one thread.")
+    if machine.get("loadavg_stages"):
+        out.append("- Load average as each stage began: " + "; ".join(machine["loadavg_stages"]))
     reps = machine.get("repetitions")
     out.append("")
     out.append("## Google Benchmark programs")
@@ -272,6 +291,10 @@ def main():
     out.append("|---|---|---|---|---|")
     for label, value, unit, target, ver in benchmark_rows(inference, train, sweep, lm_solver):
         out.append(f"| {label} | {value} | {unit} | {target} | {ver} |")
+    note = lm_solver_note(lm_solver)
+    if note:
+        out.append("")
+        out.append(note)
     out.append("")
     out.append("## softik against scikit-learn and PyTorch")
     out.append("")
