@@ -35,6 +35,8 @@ if(TARGET softik::studies AND TARGET softik::solvers)
 endif()
 
 # The simulated rig: one equilibrium solve and whole collections (hw/).
-add_executable(softik_sim_rig_bench sim_rig_bench.cc)
-target_link_libraries(softik_sim_rig_bench PRIVATE softik::hw benchmark::benchmark_main)
-softik_target_defaults(softik_sim_rig_bench)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_rig_bench.cc)
+  add_executable(softik_sim_rig_bench sim_rig_bench.cc)
+  target_link_libraries(softik_sim_rig_bench PRIVATE softik::hw benchmark::benchmark_main)
+  softik_target_defaults(softik_sim_rig_bench)
+endif()
