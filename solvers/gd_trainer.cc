@@ -4,7 +4,9 @@
 // the mean gradient; online mode steps after every sample, in an order
 // shuffled per epoch by a generator seeded from the initial weights (so the
 // run is a pure function of its start). N_T epochs, stop at the goal N_P;
-// a non-finite loss restores the last finite weights and stops ("diverged").
+// a loss that is not finite or has grown a million-fold restores the
+// previous epoch's weights and stops ("diverged ...").
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +18,9 @@
 
 namespace softik::internal {
 namespace {
+
+// Training MSE above this multiple of max(initial MSE, 1) counts as divergence.
+constexpr double kDivergenceFactor = 1e6;
 
 // FNV-1a over the bytes of the initial parameters: the shuffle seed.
 std::uint64_t HashParameters(const std::vector<double>& p) {
@@ -79,11 +84,12 @@ class GdTrainer final : public Trainer {
         }
       }
       mse = StandardisedMse(m, p, data);
-      if (!std::isfinite(mse)) {
+      if (!std::isfinite(mse) || mse > kDivergenceFactor * std::max(run.initial_mse, 1.0)) {
+        run.termination = std::isfinite(mse) ? "diverged (loss grew 1e6-fold)"
+                                             : "diverged (loss not finite)";
         p = previous;
         mse = StandardisedMse(m, p, data);
         --epoch;
-        run.termination = "diverged (loss not finite)";
         break;
       }
       RecordLoss(epoch, mse, &run.loss_history);

@@ -300,7 +300,8 @@ TEST(GdTrainer, StopsAtTheGoalAndOnDivergence) {
   o.goal_mse = 0.01;
   o.max_iterations = 50;
   const auto model = TrainBpInverse(train, o, PressureLimits{}, &s);
-  EXPECT_EQ(s.termination, "diverged (loss not finite)") << s.BriefReport();
+  EXPECT_EQ(s.termination.rfind("diverged", 0), 0u) << s.BriefReport();
+  EXPECT_LT(s.final_mse, 1e6 * std::max(1.0, s.initial_mse));
   for (double x : model->network().parameters()) EXPECT_TRUE(std::isfinite(x));
   EXPECT_TRUE(std::isfinite(s.final_mse));
 }
