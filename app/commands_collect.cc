@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "hw/collect.h"
 #include "hw/rig_factory.h"
+#include "hw/sample_journal.h"
 
 namespace softik::app {
 namespace {
@@ -23,6 +24,7 @@ struct CollectArgs {
   std::uint64_t seed = 1;
   std::string limits = "0:200";
   bool ideal = false;
+  bool resume = false;
   int repeats = 5;
   double step_kpa = 20.0;
   std::string levels = "0:200:40";
@@ -37,6 +39,8 @@ void AddRigOptions(CLI::App* cmd, CollectArgs* a) {
   cmd->add_option("--repeats", a->repeats, "measurements of each point (passes)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  cmd->add_flag("--resume", a->resume,
+                "resumable: rows go to OUT.partial as measured; run again to continue after a stop");
   AddSeedOption(cmd, &a->seed);
   AddLimitsOption(cmd, &a->limits);
 }
@@ -50,6 +54,20 @@ std::unique_ptr<Rig> OpenRig(const CollectArgs& a) {
   options.ideal = a.ideal;
   options.limits = ParseLimits(a.limits, "--limits");
   return MakeRig(options);
+}
+
+// Collects with `collect` (a CollectElongation or CollectGrid call) into
+// args.out: whole at the end, or through OUT.partial with --resume.
+template <typename Collect>
+void CollectInto(const CollectArgs& args, Collect collect) {
+  std::unique_ptr<Rig> rig = OpenRig(args);
+  if (!args.resume) {
+    WriteSamples(args.out, collect(*rig, nullptr));
+    return;
+  }
+  SampleJournal journal(args.out);
+  collect(*rig, &journal);
+  journal.Finish();
 }
 
 }  // namespace
@@ -71,8 +89,9 @@ void RegisterCollectCommands(CLI::App& app) {
     protocol.repeats = args->repeats;
     std::string error;
     if (!protocol.IsValid(&error)) throw InputError("collect elongation: " + error);
-    std::unique_ptr<Rig> rig = OpenRig(*args);
-    WriteSamples(args->out, CollectElongation(*rig, protocol));
+    CollectInto(*args, [&](Rig& rig, CollectSink* sink) {
+      return CollectElongation(rig, protocol, sink);
+    });
   });
 
   CLI::App* grid = collect->add_subcommand("grid", "the paper's pressure grid, in a fixed order");
@@ -83,8 +102,7 @@ void RegisterCollectCommands(CLI::App& app) {
     GridProtocol protocol;
     protocol.levels_kpa = ParseLevels(args->levels, "--levels");
     protocol.repeats = args->repeats;
-    std::unique_ptr<Rig> rig = OpenRig(*args);
-    WriteSamples(args->out, CollectGrid(*rig, protocol));
+    CollectInto(*args, [&](Rig& rig, CollectSink* sink) { return CollectGrid(rig, protocol, sink); });
   });
 }
 

@@ -4,4 +4,4 @@ softik_library(hw
   PRIVATE_DEPS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 # The real rig: protocol, serial and exec rigs, cameras and the stereo tracker.
 target_sources(softik_hw PRIVATE protocol.cc protocol_client.cc serial_rig.cc exec_rig.cc
-  cameras.cc stereo_tracker.cc tracker_import.cc)
+  cameras.cc stereo_tracker.cc tracker_import.cc sample_journal.cc)

@@ -43,7 +43,19 @@ void CheckWithin(const Rig& rig, const std::vector<double>& levels, const std::s
   }
 }
 
-void Measure(Rig& rig, const Vec3& p_kpa, long rep, SampleFile* out, Progress* bar) {
+// Rows to skip (already in the sink) and where new rows go.
+struct Resume {
+  CollectSink* sink = nullptr;
+  std::size_t skip = 0;
+  std::size_t index = 0;  // rows visited so far, skipped ones included
+};
+
+void Measure(Rig& rig, const Vec3& p_kpa, long rep, SampleFile* out, Progress* bar,
+             Resume* resume) {
+  if (resume->index++ < resume->skip) {
+    bar->Tick();
+    return;
+  }
   rig.SetPressures(p_kpa);
   SampleRow row;
   row.pressures_kpa = p_kpa;
@@ -51,6 +63,7 @@ void Measure(Rig& rig, const Vec3& p_kpa, long rep, SampleFile* out, Progress* b
   row.measured_kpa = rig.ReadPressures();
   row.rep = rep;
   row.t_s = rig.ElapsedSeconds();
+  if (resume->sink != nullptr) resume->sink->Row(row);
   out->rows.push_back(row);
   bar->Tick();
 }
@@ -145,7 +158,7 @@ std::vector<Vec3> SerpentineGrid(const std::vector<double>& levels) {
   return out;
 }
 
-SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol) {
+SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol, CollectSink* sink) {
   std::string error;
   if (!protocol.IsValid(&error)) throw InputError("collect elongation: " + error);
   const std::vector<double> levels = ElongationLevels(rig.limits(), protocol);
@@ -153,16 +166,17 @@ SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol) {
   out.comments = Provenance(rig, "elongation levels=" + LevelsText(levels) + " repeats=" +
                                      std::to_string(protocol.repeats) +
                                      " order=ramp-up, vented between repetitions");
+  Resume resume{sink, sink != nullptr ? sink->Begin(out.comments) : 0, 0};
   Progress bar("collect elongation", levels.size() * protocol.repeats);
   for (int rep = 1; rep <= protocol.repeats; ++rep) {
     rig.Vent();
-    for (double p : levels) Measure(rig, Vec3::Constant(p), rep, &out, &bar);
+    for (double p : levels) Measure(rig, Vec3::Constant(p), rep, &out, &bar, &resume);
   }
   rig.Vent();
   return out;
 }
 
-SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol) {
+SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol, CollectSink* sink) {
   std::string error;
   if (!protocol.IsValid(&error)) throw InputError("collect grid: " + error);
   CheckWithin(rig, protocol.levels_kpa, "collect grid");
@@ -172,10 +186,11 @@ SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol) {
                                      " repeats=" + std::to_string(protocol.repeats) +
                                      " order=serpentine (p1 slowest), vented between passes");
   out.rows.reserve(order.size() * protocol.repeats);
+  Resume resume{sink, sink != nullptr ? sink->Begin(out.comments) : 0, 0};
   Progress bar("collect grid", order.size() * protocol.repeats);
   for (int rep = 1; rep <= protocol.repeats; ++rep) {
     rig.Vent();
-    for (const Vec3& p : order) Measure(rig, p, rep, &out, &bar);
+    for (const Vec3& p : order) Measure(rig, p, rep, &out, &bar, &resume);
   }
   rig.Vent();
   return out;

@@ -46,10 +46,26 @@ std::vector<double> ElongationLevels(const PressureLimits& limits, const Elongat
 // The grid's visiting order for one pass.
 std::vector<Vec3> SerpentineGrid(const std::vector<double>& levels_kpa);
 
+// Where a resumable collection's rows go as they are measured (hw/sample_journal.h,
+// `collect --resume`).
+class CollectSink {
+ public:
+  virtual ~CollectSink() = default;
+  // Called once before measuring, with the provenance comments; returns how
+  // many rows (in measurement order) were measured by an earlier run and are
+  // skipped now.
+  virtual std::size_t Begin(const std::vector<std::string>& comments) = 0;
+  // Each new row as soon as it is measured.
+  virtual void Row(const SampleRow& row) = 0;
+};
+
 // Run the protocols on `rig`; throw an input Error if the protocol is invalid
 // or reaches beyond rig.limits(), and pass on the rig's errors. Rows are in
-// measurement order; rep counts passes from 1.
-SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol);
-SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol);
+// measurement order; rep counts passes from 1. With a `sink`, the rows it
+// already holds are skipped (the first new point is approached from vented),
+// each new row goes to it, and the result holds only the new rows.
+SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol,
+                             CollectSink* sink = nullptr);
+SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol, CollectSink* sink = nullptr);
 
 }  // namespace softik
