@@ -56,7 +56,10 @@ struct TrainerOptions {
   TrainerKind solver = TrainerKind::kLevenbergMarquardt;
   double learning_rate = 0.01;               // eta of eq. (7); gd only
   int max_iterations = 500;                  // N_T: LM iterations or GD epochs
-  double goal_mse = 0.01;                    // N_P: stop when training MSE <= goal (0: never)
+  // N_P: stop when training MSE <= goal (0: never). The paper's 0.01 stops LM
+  // after ~10-15 iterations on the simulated grid, underfitting (test R^2
+  // ~0.97, like the paper's 0.9767); 0.001 gives R^2 ~0.995, MAPE ~4 %.
+  double goal_mse = 0.01;
   GdMode gd_mode = GdMode::kBatch;
   InitKind init = InitKind::kNguyenWidrow;
   double init_scale = 0.5;                   // output weights (and uniform init) in [-s, s]
