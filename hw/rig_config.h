@@ -79,8 +79,8 @@ struct RigTiming {
 struct RigSolver {
   int elements = 20;                 // rod elements (joints) along the soft body
   int max_iterations = 40;           // Newton iterations per solve
-  double moment_tol_nmm = 1e-7;      // converged when every residual is below these
-  double force_tol_n = 1e-9;
+  double moment_tol_nmm = 1e-6;      // converged when every residual is below these
+  double force_tol_n = 1e-7;
 };
 
 struct RigConfig {

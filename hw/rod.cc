@@ -182,10 +182,31 @@ Eigen::VectorXd RodModel::StraightState() const {
 void RodModel::Reset() {
   q_ = StraightState();
   last_p_kpa_.setZero();
-  if (!Newton(last_p_kpa_, &q_, &solution_.iterations)) {
+  if (!Newton(last_p_kpa_, &q_, &solution_.iterations, &lu_, false)) {
     throw RuntimeError("simulated rig: no equilibrium at rest");
   }
   solution_ = Shape(q_);
+}
+
+Vec3 RodModel::MarkerNear(const Vec3& p_kpa) const {
+  Eigen::VectorXd r;
+  if (!p_kpa.allFinite() || !Evaluate(q_, p_kpa, &r, nullptr)) {
+    throw RuntimeError("simulated rig: pressures out of the model's domain");
+  }
+  Eigen::VectorXd q;
+  if (lu_.rows() == q_.size()) {
+    q = q_ - lu_.solve(r);
+  } else {  // no factorisation yet: make one at the equilibrium
+    Eigen::VectorXd r0;
+    Eigen::MatrixXd jac;
+    Evaluate(q_, p_kpa, &r0, &jac);
+    q = q_ - jac.partialPivLu().solve(r);
+  }
+  Eigen::VectorXd r_check;
+  if (!q.allFinite() || !Evaluate(q, p_kpa, &r_check, nullptr)) {
+    throw RuntimeError("simulated rig: no equilibrium near the last one");
+  }
+  return Shape(q).marker_mm;
 }
 
 // Yeoh fibre law (uniaxial, incompressible): nominal stress, MPa, and its
@@ -356,10 +377,18 @@ double RodModel::Merit(const Eigen::VectorXd& r) const {
 }
 
 // Damped Newton: full steps when they reduce the merit, else backtracking.
-bool RodModel::Newton(const Vec3& p_kpa, Eigen::VectorXd* q, int* iterations) const {
-  Eigen::VectorXd r, r_trial, q_trial;
+// With `chord_first`, the first step reuses the factorisation in `lu` (the
+// Jacobian does not depend on the pressures, and the warm start is the point
+// it was last factorised near), which saves one Jacobian and one LU per solve;
+// if that step does not reduce the merit, a fresh Newton step is taken.
+// On return `lu` holds the last factorisation.
+bool RodModel::Newton(const Vec3& p_kpa, Eigen::VectorXd* q, int* iterations,
+                      Eigen::PartialPivLU<Eigen::MatrixXd>* lu, bool chord_first) const {
+  Eigen::VectorXd r, r_trial, q_trial, step;
   Eigen::MatrixXd jac, jac_trial;
-  if (!Evaluate(*q, p_kpa, &r, &jac)) return false;
+  // No factorisation yet (e.g. the rest state needed no step): no chord step.
+  bool have_jac = !(chord_first && lu->rows() == q->size());
+  if (!Evaluate(*q, p_kpa, &r, have_jac ? &jac : nullptr)) return false;
   double merit = Merit(r);
   for (int it = 0; it <= config_.solver.max_iterations; ++it) {
     if (!r.allFinite()) return false;
@@ -368,7 +397,22 @@ bool RodModel::Newton(const Vec3& p_kpa, Eigen::VectorXd* q, int* iterations) co
       return true;
     }
     if (it == config_.solver.max_iterations) break;
-    const Eigen::VectorXd step = jac.partialPivLu().solve(-r);
+    if (!have_jac) {
+      have_jac = true;
+      step = lu->solve(-r);
+      q_trial = *q + step;
+      if (step.allFinite() && Evaluate(q_trial, p_kpa, &r_trial, &jac_trial) &&
+          r_trial.allFinite() && Merit(r_trial) < (1.0 - 1e-4) * merit) {
+        merit = Merit(r_trial);
+        q->swap(q_trial);
+        r.swap(r_trial);
+        jac.swap(jac_trial);
+        continue;
+      }
+      if (!Evaluate(*q, p_kpa, &r, &jac)) return false;
+    }
+    lu->compute(jac);
+    step = lu->solve(-r);
     if (!step.allFinite()) return false;
     // Trial points are evaluated with their Jacobian, so an accepted full
     // step (the usual case) costs one evaluation.
@@ -397,7 +441,7 @@ const RodSolution& RodModel::Solve(const Vec3& p_kpa) {
   if (!p_kpa.allFinite()) throw InputError("simulated rig: pressures are not finite");
   Eigen::VectorXd q = q_;
   int iterations = 0;
-  bool ok = Newton(p_kpa, &q, &iterations);
+  bool ok = Newton(p_kpa, &q, &iterations, &lu_, true);
   // Fallback: continuation from the last equilibrium in ever smaller steps.
   for (int steps = 2; !ok && steps <= 64; steps *= 2) {
     q = q_;
@@ -406,7 +450,7 @@ const RodSolution& RodModel::Solve(const Vec3& p_kpa) {
     for (int s = 1; s <= steps && ok; ++s) {
       const Vec3 p = last_p_kpa_ + (p_kpa - last_p_kpa_) * (static_cast<double>(s) / steps);
       int it = 0;
-      ok = Newton(p, &q, &it);
+      ok = Newton(p, &q, &it, &lu_, false);
       total += it;
     }
     iterations = total;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "core/types.h"
 #include "hw/rig_config.h"
@@ -52,6 +53,13 @@ class RodModel {
   // direct Newton solve fails it walks there from the last equilibrium in
   // smaller pressure steps. Throws a runtime Error if that fails too.
   const RodSolution& Solve(const Vec3& p_kpa);
+  // The marker under pressures `p_kpa` close to those of the last equilibrium
+  // (e.g. PWM ripple of a few kPa), by one Newton step from it with the last
+  // factorised Jacobian, without moving the warm start: first order in the
+  // pressure change, within 0.002 mm of Solve for a ripple of 1.5 kPa and
+  // 0.1 mm for 5 kPa in every chamber (tests/hw/rod_test.cc), far below the
+  // camera noise. Throws a runtime Error if the step fails.
+  Vec3 MarkerNear(const Vec3& p_kpa) const;
   // Forgets the warm start: the next Solve starts from the straight rod.
   void Reset();
 
@@ -87,7 +95,8 @@ class RodModel {
   // Axial force N and bending moments (Mx, My) of a section with stretch nu
   // and curvature (kx, ky); `d` = d(N, Mx, My)/d(nu, kx, ky). False outside the domain.
   bool Section(double nu, double kx, double ky, Eigen::Vector3d* f, Eigen::Matrix3d* d) const;
-  bool Newton(const Vec3& p_kpa, Eigen::VectorXd* q, int* iterations) const;
+  bool Newton(const Vec3& p_kpa, Eigen::VectorXd* q, int* iterations,
+              Eigen::PartialPivLU<Eigen::MatrixXd>* lu, bool chord_first) const;
   bool Converged(const Eigen::VectorXd& r) const;
   double Merit(const Eigen::VectorXd& r) const;
 
@@ -104,6 +113,7 @@ class RodModel {
   Eigen::Vector3d chamber_moment_arm_[3];  // A_i (rho_i x e3), mm^3
   double chamber_area_[3];
   Eigen::VectorXd q_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;  // last factorised Jacobian, near q_
   Vec3 last_p_kpa_ = Vec3::Zero();
   RodSolution solution_;
 };

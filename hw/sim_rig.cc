@@ -94,7 +94,7 @@ Vec3 SimRig::MeasureTip() {
     const double phase = 2.0 * std::numbers::pi * rng_.Uniform();
     instant_kpa_[i] = realised_kpa_[i] + config_.pressure.ripple_kpa * fade * std::sin(phase);
   }
-  Vec3 tip = (config_.pressure.ripple_kpa > 0.0) ? rod_.Solve(instant_kpa_).marker_mm
+  Vec3 tip = (config_.pressure.ripple_kpa > 0.0) ? rod_.MarkerNear(instant_kpa_)
                                                  : settled_.marker_mm;
   for (int k = 0; k < 3; ++k) tip[k] += config_.camera.noise_mm * rng_.Normal();
   return tip;

@@ -48,7 +48,8 @@ class SimRig final : public Rig {
   // noise, kPa; the realised pressures exactly when ideal.
   Vec3 ReadPressures() override;
   // Equilibrium marker under the realised pressure plus a fresh PWM ripple
-  // sample, plus camera noise, mm. Advances the clock by timing.measure_s.
+  // sample (one Newton step from the settled equilibrium, RodModel::MarkerNear),
+  // plus camera noise, mm. Advances the clock by timing.measure_s.
   Vec3 MeasureTip() override;
   // Opens the exhausts: every chamber at the limits' safe pressure, the play
   // operators reset there.

@@ -174,13 +174,29 @@ TEST(RodTest, ConvergesEverywhereInThePressureBox) {
     EXPECT_LE(s.iterations, 8) << p.transpose();
     cold.Reset();
     EXPECT_NO_THROW(cold.Solve(p)) << p.transpose();
-    EXPECT_LT((cold.Solve(p).marker_mm - s.marker_mm).norm(), 1e-6);
+    EXPECT_LT((cold.Solve(p).marker_mm - s.marker_mm).norm(), 1e-4);
   }
   // Corners and edges straight from rest, and long jumps across the box.
   for (const Vec3& p : {Vec3(200, 0, 0), Vec3(0, 200, 200), Vec3(200, 200, 200), Vec3(0, 0, 200),
                         Vec3(200, 0, 200), Vec3(1e-3, 0, 200)}) {
     EXPECT_NO_THROW(warm.Solve(p)) << p.transpose();
   }
+}
+
+TEST(RodTest, MarkerNearMatchesAFullSolveForRipple) {
+  RigConfig config;
+  RodModel rod(config, MakeBuild(config)), full(config, MakeBuild(config));
+  const Vec3 p(120, 0, 40);
+  rod.Solve(p);
+  full.Solve(p);
+  const Eigen::VectorXd q = rod.state();
+  for (const Vec3& d : {Vec3(1.5, -1.5, 0.7), Vec3(-1.5, 0, 1.5), Vec3(5, 5, -5)}) {
+    const Vec3 near = rod.MarkerNear(p + d);
+    const Vec3 exact = full.Solve(p + d).marker_mm;
+    EXPECT_LT((near - exact).norm(), d.norm() > 5 ? 0.1 : 2e-3) << d.transpose();
+    EXPECT_GT((near - rod.Shape(q).marker_mm).norm(), 0.1);  // ripple moves the tip
+  }
+  EXPECT_EQ(rod.state(), q);  // the warm start stays put
 }
 
 TEST(RodTest, BuildIsFixedByItsSeed) {

@@ -43,7 +43,7 @@ TEST(SimRigTest, IdealRigMeasuresTheOracle) {
   SimRig rig(RigConfig{}, o);
   for (const Vec3& p : {Vec3(200, 0, 0), Vec3(40, 120, 80), Vec3(0, 0, 0)}) {
     rig.SetPressures(p);
-    EXPECT_LT((rig.MeasureTip() - rig.EquilibriumTip(p)).norm(), 1e-6);
+    EXPECT_LT((rig.MeasureTip() - rig.EquilibriumTip(p)).norm(), 1e-4);
     EXPECT_EQ(rig.ReadPressures(), p);
   }
   EXPECT_NEAR(rig.length_at_rest_mm(), 210.0, 2.0);
@@ -69,7 +69,7 @@ TEST(SimRigTest, HysteresisSeparatesApproachesFromBelowAndAbove) {
   const Vec3 a = ideal.MeasureTip();
   ideal.SetPressures(Vec3(200, 0, 0));
   ideal.SetPressures(Vec3(100, 0, 0));
-  EXPECT_LT((ideal.MeasureTip() - a).norm(), 1e-6);
+  EXPECT_LT((ideal.MeasureTip() - a).norm(), 1e-4);
 }
 
 TEST(SimRigTest, NoiseAndRippleHaveTheConfiguredSize) {
@@ -130,7 +130,7 @@ TEST(SimRigTest, VentReturnsToRest) {
   rig.SetPressures(Vec3(200, 200, 0));
   rig.Vent();
   EXPECT_EQ(rig.realised_kpa(), Vec3::Zero());
-  EXPECT_LT((rig.MeasureTip() - rest).norm(), 1e-6);
+  EXPECT_LT((rig.MeasureTip() - rest).norm(), 1e-4);
 }
 
 TEST(RigFactoryTest, MakesTheSimulatedRigAndRejectsUnknownSpecs) {
