@@ -19,8 +19,8 @@ int main(int argc, char** argv) {
   softik::app::RegisterCalibrateCommand(app);
   softik::app::RegisterModelCommands(app);
   softik::app::RegisterCollectCommands(app);
-  softik::app::RegisterRigCommands(app);
   softik::app::RegisterStudyCommands(app);
+  softik::app::RegisterBeyondCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

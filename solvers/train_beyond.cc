@@ -24,14 +24,22 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Per chamber: least-squares h of r on s, and the residual sum of squares.
-void FitOffset(const std::vector<Vec3>& r, const std::vector<Vec3>& s, Vec3* h, double* ss) {
+// Least-squares h >= 0 of r on s (one per chamber, or one shared), and the
+// residual sum of squares. A play lags in the direction of motion, so the
+// command leads the realised pressure: h < 0 is not physical and is clipped.
+void FitOffset(const std::vector<Vec3>& r, const std::vector<Vec3>& s, bool shared, Vec3* h,
+               double* ss) {
   Vec3 num = Vec3::Zero(), den = Vec3::Zero();
   for (std::size_t n = 0; n < r.size(); ++n) {
     num += r[n].cwiseProduct(s[n]);
     den += s[n].cwiseProduct(s[n]);
   }
-  for (int i = 0; i < 3; ++i) (*h)[i] = den[i] > 1e-12 ? num[i] / den[i] : 0.0;
+  if (shared) {
+    const double d = den.sum();
+    *h = Vec3::Constant(d > 1e-12 ? std::max(0.0, num.sum() / d) : 0.0);
+  } else {
+    for (int i = 0; i < 3; ++i) (*h)[i] = den[i] > 1e-12 ? std::max(0.0, num[i] / den[i]) : 0.0;
+  }
   *ss = 0.0;
   for (std::size_t n = 0; n < r.size(); ++n) *ss += (r[n] - h->cwiseProduct(s[n])).squaredNorm();
 }
@@ -185,7 +193,7 @@ std::unique_ptr<HysteresisModel> TrainHysteresisModel(const std::vector<HistoryS
         const std::vector<Vec3> sd = Directions(rows, d);
         Vec3 hd;
         double ss;
-        FitOffset(residual, sd, &hd, &ss);
+        FitOffset(residual, sd, options.shared_offset, &hd, &ss);
         if (ss < best_ss) {
           best_ss = ss;
           delta = d;
@@ -194,7 +202,7 @@ std::unique_ptr<HysteresisModel> TrainHysteresisModel(const std::vector<HistoryS
       s = Directions(rows, delta);
     }
     double ss;
-    FitOffset(residual, s, &h, &ss);
+    FitOffset(residual, s, options.shared_offset, &h, &ss);
   }
   auto model = std::make_unique<HysteresisModel>(f, h, delta, limits);
   if (summary != nullptr) {

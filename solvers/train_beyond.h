@@ -63,6 +63,10 @@ struct HysteresisOptions {
   // explains the first fit's residuals is kept.
   std::vector<double> delta_candidates_kpa = {0.5, 1.0, 2.0, 4.0, 8.0};
   int alternations = 3;  // fit f, fit h, refit f ... (>= 1)
+  // One offset for all three chambers (the same valves): a grid visited with
+  // p1 slowest moves chamber 1 in one direction only, so its own offset is
+  // not identifiable from it. false: one offset per chamber.
+  bool shared_offset = true;
   bool IsValid(std::string* error) const;
 };
 
@@ -78,7 +82,8 @@ struct HysteresisSummary {
 
 // Fits f (tip -> realised pressures) and h, delta by alternation: targets
 // c - h tanh((c - q)/delta) train f with `trainer` options; h is then the
-// per-chamber least-squares fit of c - f(tip) on tanh((c - q)/delta).
+// least-squares fit (h >= 0, shared or per chamber) of c - f(tip) on
+// tanh((c - q)/delta).
 std::unique_ptr<HysteresisModel> TrainHysteresisModel(const std::vector<HistorySample>& rows,
                                                       const HysteresisOptions& options,
                                                       const TrainerOptions& trainer,

@@ -169,12 +169,7 @@ BeyondResult RunBeyond(const BeyondInputs& in, const BeyondOptions& options) {
 
   // Open-loop reference: the study's BP run, or one driven here.
   std::vector<RunRow> bp_open = in.bp_open_loop;
-  double open_rig_s = std::numeric_limits<double>::quiet_NaN();
-  {
-    const double t0 = rig.ElapsedSeconds();
-    if (bp_open.empty()) bp_open = Drive(*bp, rig, in.targets_mm, DriveOptions{});
-    open_rig_s = (rig.ElapsedSeconds() - t0) / static_cast<double>(in.targets_mm.size());
-  }
+  if (bp_open.empty()) bp_open = Drive(*bp, rig, in.targets_mm, DriveOptions{});
   r.bp_open_loop_mm = MeanError(bp_open);
   for (const auto& e : closed) {
     if (e.name == "bp") r.bp_closed_loop_mm = MeanError(e.run.Rows());
@@ -200,7 +195,10 @@ BeyondResult RunBeyond(const BeyondInputs& in, const BeyondOptions& options) {
   TrainingSummary control_summary;
   const auto control = TrainBpInverse(control_rows, bo, limits, &control_summary);
   const double control_seconds = SecondsSince(t_c);
+  double open_rig_s = 0.0;
+  const double t_open = rig.ElapsedSeconds();
   const std::vector<RunRow> hyst_run = Drive(*hyst, rig, in.targets_mm, DriveOptions{});
+  open_rig_s = (rig.ElapsedSeconds() - t_open) / static_cast<double>(in.targets_mm.size());
   const std::vector<RunRow> control_run = Drive(*control, rig, in.targets_mm, DriveOptions{});
   r.hysteresis_mm = MeanError(hyst_run);
   r.hysteresis_control_mm = MeanError(control_run);
