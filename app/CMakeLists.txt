@@ -1,5 +1,7 @@
 add_executable(softik main.cc cli_common.cc commands_study.cc commands_collect.cc commands_model.cc
   commands_calibrate.cc commands_inversion.cc)
+# The real rig: cameras calibrate|track, import tracker, rig check.
+target_sources(softik PRIVATE commands_rig.cc)
 target_link_libraries(softik PRIVATE softik::studies softik::core softik::models softik::solvers softik::calibration softik::hw
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 softik_target_defaults(softik)

@@ -19,6 +19,9 @@ void RegisterCollectCommands(CLI::App& app);
 // trajectory figure8, drive, sweep hidden|lr, study paper (app/commands_study.cc).
 void RegisterStudyCommands(CLI::App& app);
 
+// cameras calibrate|track, import tracker, rig check (app/commands_rig.cc).
+void RegisterRigCommands(CLI::App& app);
+
 // collect excitation, beyond train|drive|compare-init|study (app/commands_beyond.cc);
 // after RegisterCollectCommands, whose `collect` it extends.
 void RegisterBeyondCommands(CLI::App& app);

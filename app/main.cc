@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   softik::app::RegisterCalibrateCommand(app);
   softik::app::RegisterModelCommands(app);
   softik::app::RegisterCollectCommands(app);
+  softik::app::RegisterRigCommands(app);
   softik::app::RegisterStudyCommands(app);
   softik::app::RegisterBeyondCommands(app);
   try {
