@@ -7,6 +7,8 @@
 #include <limits>
 #include <random>
 
+#include "test_util.h"
+
 namespace softik::protocol {
 namespace {
 
@@ -143,6 +145,32 @@ TEST(FormatMilli, ThreeDecimals) {
   EXPECT_EQ(FormatMilli(200000), "200.000");
   EXPECT_EQ(FormatMilli(-1500), "-1.500");
   EXPECT_EQ(FormatMilli(7), "0.007");
+}
+
+}  // namespace
+}  // namespace softik::protocol
+
+namespace softik::protocol {
+namespace {
+
+// The example exchange in hw/PROTOCOL.md, line for line.
+TEST(ProtocolDoc, TheExampleLinesAreValid) {
+  const std::string doc = softik::testing::ReadText(std::string(SOFTIK_SOURCE_DIR) + "/hw/PROTOCOL.md");
+  int checked = 0;
+  for (const char* line : {"1 HELLO*7DF0", "1 OK HELLO 1 softik-valves 1.0.0 set,read,vent,ping,limits*1E6C",
+                           "2 SET 40.000 0.000 120.500*631B", "2 OK SET 40.000 0.000 120.500*F826",
+                           "3 SET 250.000 0.000 0.000*5CE0", "3 ERR 4 LIMIT*AE12", "0 EVT WATCHDOG*EF1F"}) {
+    EXPECT_NE(doc.find(line), std::string::npos) << line;
+    Message m;
+    std::string why;
+    EXPECT_TRUE(DecodeMessage(line, &m, &why)) << line << ": " << why;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 7);
+  // And the host encodes the requests exactly so.
+  EXPECT_EQ(EncodeRequest(1, Verb::kHello), "1 HELLO*7DF0\n");
+  EXPECT_EQ(EncodeSet(2, *SetPoint::Make(Vec3(40, 0, 120.5), PressureLimits{})),
+            "2 SET 40.000 0.000 120.500*631B\n");
 }
 
 }  // namespace
