@@ -342,16 +342,22 @@ void RegisterStudy(CLI::App& app) {
   AddSeedOption(paper, &o.seed);
   AddThreadsOption(paper, &o.threads);
   paper->add_flag("--quick", a->quick, "small sweeps, short path: a first look in seconds (and the tests)");
-  paper->add_option("--repeats", a->repeats, "trainings per hidden size and trainer (Fig. 5; default 20)");
-  paper->add_option("--from", a->from, "smallest hidden size (default 3)");
-  paper->add_option("--to", a->to, "largest hidden size (default 13)");
+  paper->add_option("--repeats", a->repeats, "trainings per hidden size and trainer (Fig. 5; default 20)")
+      ->check(CLI::NonNegativeNumber);
+  paper->add_option("--from", a->from, "smallest hidden size (default 3)")
+      ->check(CLI::NonNegativeNumber);
+  paper->add_option("--to", a->to, "largest hidden size (default 13)")
+      ->check(CLI::NonNegativeNumber);
   paper->add_option("--trainers", a->trainers, "trainers of Fig. 5: lm,gd")->delimiter(',');
   paper->add_option("--lrs", a->lrs, "learning rates of Fig. 6 (default 0.0001,0.001,0.01,0.1,1)")->delimiter(',');
-  paper->add_option("--epochs", a->epochs, "N_T: iterations at most per training (default 500)");
+  paper->add_option("--epochs", a->epochs, "N_T: iterations at most per training (default 500)")
+      ->check(CLI::NonNegativeNumber);
   paper->add_option("--goal", o.training.goal_mse, "N_P: goal training MSE, standardised")->capture_default_str();
-  paper->add_option("--waypoints", a->waypoints, "figure-8 waypoints (default 41)");
+  paper->add_option("--waypoints", a->waypoints, "figure-8 waypoints (default 41)")
+      ->check(CLI::NonNegativeNumber);
   paper->add_option("--levels", a->levels, "grid levels MIN:MAX:STEP or a,b,c kPa (default 0:200:40)");
-  paper->add_option("--grid-repeats", a->grid_repeats, "passes over the grid (default 5)");
+  paper->add_option("--grid-repeats", a->grid_repeats, "passes over the grid (default 5)")
+      ->check(CLI::NonNegativeNumber);
   paper->add_option("--validation", o.validation_fraction, "share of training rows held out to choose")
       ->capture_default_str();
   paper->add_option("--cap-mm", o.cap_mm, "analytical model's rigid tip cap, mm (0: the paper's model)")

@@ -7,7 +7,18 @@
 // and seed whatever the thread count (timing.json excepted).
 //
 //   PaperStudyOptions o;  o.out_dir = "out/paper";
-//   PaperStudyResult r = RunPaperStudy(o);   // r.table1, r.report_md_path, ...
+//   PaperStudyResult r = RunPaperStudy(o);   // r.table1, r.best_path, ...
+//
+// DIR/ holds report.md, report.html (self-contained), table1.csv,
+// metrics.json, best.json (the chosen BP network), timing.json (wall times,
+// the one file outside the byte-for-byte promise), data/ (samples.csv,
+// elongation.csv, figure8.csv), models/MODEL.json, runs/MODEL.csv (drives,
+// DATA.md's run format), eval/MODEL.csv (test-row predictions beside the
+// truth), sweeps/ (hidden.json, hidden-runs.csv, lr.json, lr-runs.csv,
+// lr-losses.csv) and figures/*.svg. Table 1 is recomputable from runs/ and
+// eval/ alone (Table1FromFiles). `softik drive --model best` finds best.json
+// through the pointer file DefaultPointerPath() names, which the study
+// rewrites when it succeeds.
 #pragma once
 
 #include <cstdint>
