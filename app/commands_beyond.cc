@@ -284,6 +284,8 @@ void RunStudy(const StudyArgs& a) {
     MakeDirectories(std::filesystem::path(path).parent_path().string());
     WriteFileAtomic(path, text);
   }
+  MakeDirectories(a.out + "/figures");
+  WriteFileAtomic(a.out + "/figures/" + r.figure.name + ".svg", Plotter().Render(r.figure));
   WriteFileAtomic(a.out + "/beyond.json",
                   nlohmann::ordered_json({{"metrics", r.metrics}, {"timing", r.timing}}).dump(1) + "\n");
   WriteFileAtomic(a.out + "/beyond.md", "## " + r.section.title + "\n\n" + r.section.blocks[0].text + "\n");

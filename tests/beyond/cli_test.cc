@@ -1,0 +1,68 @@
+// The beyond-the-paper commands through the softik executable.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "core/csv.h"
+#include "core/dataset.h"
+#include "models/model_file.h"
+#include "test_util.h"
+
+namespace softik {
+namespace {
+
+using testing::ReadText;
+using testing::RunSoftik;
+using testing::ScratchDir;
+
+TEST(BeyondCli, TrainPredictWithUncertaintyAndDriveClosedLoop) {
+  ScratchDir dir;
+  auto r = RunSoftik("collect grid --out grid.csv --levels 0:200:50 --repeats 1 --seed 3", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunSoftik("beyond train --data grid.csv --model ensemble --members 3 --hidden 5 --epochs 60 "
+                "--out ens.json --json",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["kind"], "ensemble");
+  EXPECT_EQ(LoadModel(dir / "ens.json").model->kind(), "ensemble");
+  testing::WriteText(dir / "t.csv", "x_mm,y_mm,z_mm\n0,0,215\n5,-5,214\n0,0,400\n");
+  r = RunSoftik("predict --model ens.json --targets t.csv --out p.csv", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const CsvTable t = CsvTable::Parse("p.csv", ReadText(dir / "p.csv"));
+  ASSERT_GE(t.Find("uncertainty_kpa"), 0);
+  ASSERT_GE(t.Find("flag"), 0);
+  EXPECT_EQ(t.rows()[2].fields[t.Find("flag")], "high-uncertainty");
+  EXPECT_EQ(ReadPredictions(dir / "p.csv").size(), 3u);
+
+  r = RunSoftik("beyond train --data grid.csv --model bp-hysteresis --hidden 5 --epochs 60 --out h.json",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(LoadModel(dir / "h.json").model->kind(), "bp-hysteresis");
+  testing::WriteText(dir / "path.csv", "x_mm,y_mm,z_mm\n0,0,212\n3,-3,212\n6,-6,211\n");
+  r = RunSoftik("beyond drive --model h.json --targets path.csv --out run.csv --max-iterations 3 --json",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_LE(j["mean_mm"].get<double>(), j["mean_before_mm"].get<double>() + 0.5);
+  EXPECT_EQ(ReadRun(dir / "run.csv").size(), 3u);
+}
+
+TEST(BeyondCli, BadInputExitsTwoWithOneLine) {
+  ScratchDir dir;
+  auto r = RunSoftik("beyond train --data missing.csv --model ensemble --out e.json", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err.rfind("softik: error: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+  testing::WriteText(dir / "g.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,210\n40,0,0,0,-3,211\n");
+  r = RunSoftik("beyond train --data g.csv --model nonsense --out e.json", dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  r = RunSoftik("collect excitation --out x.csv --steps 0", dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.csv"));
+}
+
+}  // namespace
+}  // namespace softik
