@@ -8,7 +8,9 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "core/error.h"
 
@@ -68,6 +70,14 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
   // Everything the child needs is prepared before fork: after it, only
   // async-signal-safe calls.
   const char* argv[] = {"sh", "-c", command.c_str(), nullptr};
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::strncmp(*e, "SOFTIK_SEED=", 12) != 0) env_strings.emplace_back(*e);
+  }
+  if (options.seed) env_strings.push_back("SOFTIK_SEED=" + std::to_string(*options.seed));
+  std::vector<char*> envp;
+  for (std::string& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_ = ::fork();
   if (pid_ < 0) {
     const int err = errno;
@@ -81,7 +91,7 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
     if (::dup2(in[0], 0) < 0 || ::dup2(out[1], 1) < 0) ::_exit(127);
-    ::execv("/bin/sh", const_cast<char* const*>(argv));
+    ::execve("/bin/sh", const_cast<char* const*>(argv), envp.data());
     ::_exit(127);
   }
   ::setpgid(pid_, pid_);  // both sides set it, whichever runs first
@@ -140,6 +150,7 @@ void ExecRig::Reap() noexcept {
 std::unique_ptr<Rig> StartExecRig(const std::string& command, const RigOptions& options) {
   ExecOptions exec;
   exec.protocol.limits = options.limits;
+  exec.seed = options.seed;
   return std::make_unique<ExecRig>(command, exec);
 }
 

@@ -1,6 +1,7 @@
 // Any simulator as a rig: runs COMMAND with /bin/sh and speaks the rig
 // protocol (hw/PROTOCOL.md) over its stdin and stdout, the tip coming from
-// its TIP replies. Its stderr is left to the terminal.
+// its TIP replies. Its stderr is left to the terminal; SOFTIK_SEED in its
+// environment carries --seed.
 //
 //   auto rig = StartExecRig("python3 hw/examples/rig_adapter.py", rig_options);
 //
@@ -10,7 +11,9 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "hw/protocol_client.h"
@@ -22,6 +25,9 @@ struct ExecOptions {
   ExecOptions();                // simulator defaults: 10 s per reply, 1 retry, no heartbeat
   ProtocolRigOptions protocol;
   int exit_timeout_ms = 2000;   // after stdin is closed, before SIGTERM
+  // Given to the child as the environment variable SOFTIK_SEED (--seed), so a
+  // simulator with noise can be reproducible; unset: none.
+  std::optional<std::uint64_t> seed;
 
   bool IsValid(std::string* error) const;
 };

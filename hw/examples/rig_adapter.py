@@ -4,16 +4,17 @@ stdin/stdout and answers with a constant-curvature actuator whose chambers
 lengthen as l_i/l0 - (l0/l_i)^3 = k p_i (the paper's eqs. 19-22).
 
     softik collect grid --rig exec:"python3 hw/examples/rig_adapter.py" --out s.csv
-Options: --noise-mm SD (Gaussian tip noise, default 0), --seed N, --max-kpa P.
+Options: --noise-mm SD (Gaussian tip noise, default 0), --seed N (default:
+$SOFTIK_SEED, which softik sets from its --seed), --max-kpa P.
 Standard library only. Copy it and replace tip() with your simulator.
 """
-import binascii, math, random, sys
+import binascii, math, os, random, sys
 
 L0, D, K = 210.0, 20.0, 2.128          # rest length mm, chamber offset mm, 1/MPa
 ANGLES = [math.radians(a) for a in (90, 210, 330)]
 args = dict(zip(sys.argv[1::2], sys.argv[2::2]))
 NOISE, MAX_KPA = float(args.get("--noise-mm", 0)), float(args.get("--max-kpa", 200))
-rng = random.Random(int(args.get("--seed", 1)))
+rng = random.Random(int(args.get("--seed", os.environ.get("SOFTIK_SEED", 1))))
 p = [0.0, 0.0, 0.0]
 
 def stretch(kpa):                       # solve l/l0 - (l0/l)^3 = k P for l/l0 (Newton)

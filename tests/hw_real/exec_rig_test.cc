@@ -112,6 +112,18 @@ TEST(ExecRig, ASimulatorThatDiesMidRunFailsPromptly) {
   EXPECT_LT(Clock::now() - t0, std::chrono::seconds(3));
 }
 
+TEST(ExecRig, TheSeedReachesTheSimulator) {
+  auto tip_with_seed = [](std::uint64_t seed) {
+    ExecOptions o;
+    o.seed = seed;
+    ExecRig rig(Adapter("--noise-mm 0.5"), o);
+    rig.SetPressures(Vec3(50, 0, 0));
+    return rig.MeasureTip();
+  };
+  EXPECT_EQ(tip_with_seed(7), tip_with_seed(7));
+  EXPECT_NE(tip_with_seed(7), tip_with_seed(8));
+}
+
 TEST(ExecRig, EmptyCommandIsAnInputError) {
   try {
     ExecRig rig("", ExecOptions());
