@@ -9,6 +9,8 @@
 #include <map>
 #include <regex>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/csv.h"
@@ -40,31 +42,44 @@ std::map<std::string, std::string> Tree(const fs::path& dir) {
   return out;
 }
 
-// One small study shared by the tests of this file (run once).
+// Small studies shared by the tests of this file, each run at most once per
+// process (ctest runs every test in a process of its own, perhaps in
+// parallel, hence a directory per process).
 class StudyTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new fs::path(fs::path(SOFTIK_BINARY_DIR) / "test_scratch" / "StudyTest");
-    fs::remove_all(*root_);
-    fs::create_directories(*root_);
-    one_ = RunSoftik(std::string("study paper --out one --threads 1 ") + kSmall, *root_);
-    two_ = RunSoftik(std::string("study paper --out two --threads 2 ") + kSmall, *root_);
+  static const fs::path& Root() {
+    static const fs::path root = [] {
+      const fs::path r = fs::path(SOFTIK_BINARY_DIR) / "test_scratch" /
+                         ("StudyTest-" + std::to_string(::getpid()));
+      fs::remove_all(r);
+      fs::create_directories(r);
+      return r;
+    }();
+    return root;
+  }
+  static const softik::testing::RunResult& Study(const std::string& name, int threads) {
+    static std::map<std::string, softik::testing::RunResult> runs;
+    auto it = runs.find(name);
+    if (it == runs.end()) {
+      it = runs.emplace(name, RunSoftik("study paper --out " + name + " --threads " + std::to_string(threads) +
+                                            " " + kSmall,
+                                        Root()))
+               .first;
+    }
+    return it->second;
   }
   static void TearDownTestSuite() {
-    if (!::testing::Test::HasFailure()) fs::remove_all(*root_);
-    delete root_;
+    if (!::testing::Test::HasFailure()) fs::remove_all(Root());
   }
-  static fs::path* root_;
-  static softik::testing::RunResult one_, two_;
+  void SetUp() override { one_ = Study("one", 1); }
+  softik::testing::RunResult one_;
 };
-fs::path* StudyTest::root_ = nullptr;
-softik::testing::RunResult StudyTest::one_, StudyTest::two_;
 
 TEST_F(StudyTest, WritesTheWholeReport) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   EXPECT_EQ(one_.err, "") << "stderr must stay quiet when it is not a terminal";
   EXPECT_NE(one_.out.find("report: one/report.html"), std::string::npos) << one_.out;
-  const fs::path d = *root_ / "one";
+  const fs::path d = Root() / "one";
   for (const char* f : {"report.md", "report.html", "table1.csv", "metrics.json", "best.json", "timing.json",
                         "data/samples.csv", "data/elongation.csv", "data/figure8.csv", "sweeps/hidden.json",
                         "sweeps/lr.json", "sweeps/lr-losses.csv", "figures/fig5.svg", "figures/fig6a.svg",
@@ -110,8 +125,9 @@ TEST_F(StudyTest, WritesTheWholeReport) {
 
 TEST_F(StudyTest, ByteIdenticalForOneAndTwoThreads) {
   ASSERT_EQ(one_.status, 0) << one_.err;
-  ASSERT_EQ(two_.status, 0) << two_.err;
-  auto a = Tree(*root_ / "one"), b = Tree(*root_ / "two");
+  const auto& two = Study("two", 2);
+  ASSERT_EQ(two.status, 0) << two.err;
+  auto a = Tree(Root() / "one"), b = Tree(Root() / "two");
   ASSERT_TRUE(a.count("timing.json"));
   a.erase("timing.json");  // wall times: outside the promise
   b.erase("timing.json");
@@ -124,7 +140,7 @@ TEST_F(StudyTest, ByteIdenticalForOneAndTwoThreads) {
 
 TEST_F(StudyTest, Table1IsRecomputedFromTheRunFiles) {
   ASSERT_EQ(one_.status, 0) << one_.err;
-  const fs::path d = *root_ / "one";
+  const fs::path d = Root() / "one";
   EXPECT_EQ(FormatTable1Csv(Table1FromFiles(d.string(), Table1Models())), ReadText((d / "table1.csv").string()));
   // And by hand from the run file's error column.
   const auto run = ReadRun((d / "runs/bp.csv").string());
@@ -181,7 +197,7 @@ TEST_F(StudyTest, HtmlReportOpensInHeadlessChromium) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
       << "Debian's chromium is not installed: this test needs it (scripts/setup installs it)";
-  const fs::path d = *root_ / "one";
+  const fs::path d = Root() / "one";
   std::size_t figures = 0;
   for (const auto& e : fs::directory_iterator(d / "figures")) figures += e.path().extension() == ".svg";
   ASSERT_EQ(figures, 5u + 4u + 1u);
@@ -198,8 +214,8 @@ TEST_F(StudyTest, DriveWithTheModelTheStudyChose) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   ScratchDir dir;
   // Through the study directory...
-  auto r = RunSoftik("drive --model '" + (*root_ / "one").string() + "' --targets '" +
-                         (*root_ / "one/data/figure8.csv").string() + "' --out run.csv --seed 5",
+  auto r = RunSoftik("drive --model '" + (Root() / "one").string() + "' --targets '" +
+                         (Root() / "one/data/figure8.csv").string() + "' --out run.csv --seed 5",
                      dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(ReadRun(dir / "run.csv").size(), 11u);
@@ -225,8 +241,8 @@ TEST_F(StudyTest, DriveWithTheModelTheStudyChose) {
 TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   ScratchDir dir;
-  const std::string samples = (*root_ / "one/data/samples.csv").string();
-  const std::string elong = (*root_ / "one/data/elongation.csv").string();
+  const std::string samples = (Root() / "one/data/samples.csv").string();
+  const std::string elong = (Root() / "one/data/elongation.csv").string();
   const auto r = RunSoftik(std::string("study paper --out real --threads 2 ") + kSmall + " --data '" + samples +
                                "' --elongation '" + elong + "'",
                            dir.path());
@@ -236,7 +252,7 @@ TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
   EXPECT_NE(md.find(Sha256OfFile(samples)), std::string::npos);
   EXPECT_NE(md.find(Sha256OfFile(elong)), std::string::npos);
   // Same data and seed: the same models as the study that collected it.
-  EXPECT_EQ(ReadText(dir / "real/table1.csv"), ReadText((*root_ / "one/table1.csv").string()));
+  EXPECT_EQ(ReadText(dir / "real/table1.csv"), ReadText((Root() / "one/table1.csv").string()));
 }
 
 TEST(Study, FailureLeavesNothingHalfWritten) {
