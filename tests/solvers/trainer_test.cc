@@ -144,10 +144,12 @@ TEST(BpResidualCost, PassesCeresGradientChecker) {
   ceres::NumericDiffOptions nd;
   const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
   ceres::GradientChecker checker(&cost, no_manifolds, nd);
-  ceres::GradientChecker::ProbeResults results;
   const double* params[] = {p.data()};
-  EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
-  EXPECT_LT(results.maximum_relative_error, 1e-7);
+  // No ProbeResults here: it holds Eigen matrices allocated inside libceres,
+  // and under AddressSanitizer Eigen frees them with its own aligned free
+  // (EIGEN_MALLOC_ALREADY_ALIGNED is 0 with __SANITIZE_ADDRESS__), which
+  // does not match libceres' allocation.
+  EXPECT_TRUE(checker.Probe(params, 1e-7, nullptr));
 }
 
 TEST(InitialParameters, SameSeedSameValuesOtherSeedOrRestartOthers) {
