@@ -272,7 +272,8 @@ def main():
     out.append("")
     out.append(f"- Machine: {machine['cpu']}, {machine['cores']} cores, {machine['os']}")
     out.append(f"- Date: {machine['date_start']} to {machine['date_end']}; softik "
-               f"{machine['revision']}, {machine['compiler']}, release preset")
+               f"{machine['revision']}, {machine['compiler']}, Release build: "
+               f"{machine.get('build', 'release preset')}")
     out.append(f"- Load average (1, 5, 15 min) at start: {machine['loadavg_start']}; at end: "
                f"{machine['loadavg_end']}. The machine is shared: a load near or above the core "
                "count means other work competed for the CPU, so times are inflated; CPU time "
