@@ -20,6 +20,7 @@
 #include "models/analytical_model.h"
 #include "models/model_file.h"
 #include "studies/bp_training.h"
+#include "studies/closed_loop.h"
 #include "studies/drive.h"
 #include "studies/figure8.h"
 #include "studies/figures.h"
@@ -131,6 +132,8 @@ struct DriveArgs {
   std::uint64_t seed = 1;
   int measurements = 1;
   bool json = false;
+  bool closed_loop = false;        // --closed-loop (studies/closed_loop.h)
+  ClosedLoopOptions closed_loop_options;
 };
 
 void RegisterDrive(CLI::App& app) {
@@ -147,7 +150,18 @@ void RegisterDrive(CLI::App& app) {
   AddRigArgs(cmd, &a->rig, true);
   AddSeedOption(cmd, &a->seed);
   AddJsonFlag(cmd, &a->json);
+  cmd->add_flag("--closed-loop", a->closed_loop,
+                "correct each waypoint from the measured tip (run file gains iterations, commands, "
+                "error_before_mm)");
+  cmd->add_option("--max-iterations", a->closed_loop_options.max_iterations,
+                  "with --closed-loop: corrections per waypoint at most")
+      ->capture_default_str();
+  cmd->add_option("--tolerance-mm", a->closed_loop_options.tolerance_mm,
+                  "with --closed-loop: stop correcting below this error, mm")
+      ->capture_default_str();
   cmd->callback([a] {
+    std::string why;
+    if (a->closed_loop && !a->closed_loop_options.IsValid(&why)) throw InputError(why);
     const std::string path = ResolveModelPath(a->model, DefaultPointerPath());
     const LoadedModel m = LoadModel(path);
     const std::vector<Vec3> targets = TargetTips(ReadTargets(a->targets));
@@ -155,14 +169,29 @@ void RegisterDrive(CLI::App& app) {
     DriveOptions o;
     o.measurements_per_waypoint = a->measurements;
     std::vector<RunRow> run;
+    ClosedLoopRun closed;
     {
       Progress bar("drive", targets.size());
-      run = Drive(*m.model, *rig, targets, o, &bar);
+      if (a->closed_loop) {
+        ClosedLoopOptions co = a->closed_loop_options;
+        co.measurements_per_iteration = a->measurements;
+        closed = DriveClosedLoop(*m.model, *rig, targets, co, nullptr, &bar);
+        run = closed.Rows();
+      } else {
+        run = Drive(*m.model, *rig, targets, o, &bar);
+      }
     }
     std::vector<std::string> comments = DriveComments(*m.model, *rig);
     comments.push_back("model file " + path + " sha256=" + Sha256OfFile(path));
     comments.push_back("targets " + a->targets + " sha256=" + Sha256OfFile(a->targets));
-    WriteRun(a->out, run, comments);
+    if (a->closed_loop) {
+      comments.push_back("closed loop: max_iterations=" + std::to_string(a->closed_loop_options.max_iterations) +
+                         " tolerance_mm=" + FormatDouble(a->closed_loop_options.tolerance_mm) +
+                         " mean corrections per waypoint=" + FormatDouble(closed.MeanIterations()));
+      WriteFileAtomic(a->out, FormatClosedLoopRun(closed, comments));
+    } else {
+      WriteRun(a->out, run, comments);
+    }
     std::vector<double> errors;
     int not_ok = 0;
     for (const auto& r : run) {

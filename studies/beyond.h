@@ -23,6 +23,7 @@
 #include "solvers/global_init.h"
 #include "solvers/train_beyond.h"
 #include "solvers/trainer.h"
+#include "studies/bp_training.h"
 #include "studies/closed_loop.h"
 #include "studies/plot.h"
 #include "studies/report.h"
@@ -84,6 +85,10 @@ struct BeyondResult {
   double ensemble_mm = 0.0;
   InitComparison init;
 };
+
+// The trainer options a sweep's run was trained with (as
+// MakeBpTrainCallback builds them), for the extensions to train alike.
+TrainerOptions TrainerOptionsOf(const SweepRunSpec& spec, const BpTrainSettings& settings);
 
 // Throws an input Error for invalid options or missing inputs; rig and
 // training errors propagate.

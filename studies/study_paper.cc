@@ -164,7 +164,8 @@ bool PaperStudyOptions::IsValid(std::string* error) const {
   }
   std::string why;
   if (!rig.limits.IsValid(&why) || !hidden.IsValid(&why) || !lr.IsValid(&why) ||
-      !training.IsValid(&why) || !figure8.IsValid(&why) || !drive.IsValid(&why)) {
+      !training.IsValid(&why) || !figure8.IsValid(&why) || !drive.IsValid(&why) ||
+      !beyond.IsValid(&why)) {
     *error = why;
     return false;
   }
@@ -180,6 +181,7 @@ void PaperStudyOptions::MakeQuick() {
   figure8.waypoints = 21;
   grid_repeats = 2;
   elongation_repeats = 2;
+  beyond.MakeQuick();
 }
 
 std::string DefaultPointerPath() {
@@ -386,6 +388,23 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   }
   stage("drive");
 
+  // 6b. Beyond the paper (issue 8, studies/beyond.h): every model driven
+  // closed-loop, the hysteresis-aware inverse, the bootstrap ensemble, and
+  // global-search initialisation raced against multi-start LM.
+  BeyondInputs beyond_inputs;
+  for (const auto& m : models) beyond_inputs.models.push_back({m.name, m.model});
+  beyond_inputs.samples = &samples;
+  beyond_inputs.data = &data;
+  beyond_inputs.bp = TrainerOptionsOf(chosen.spec, options.training);
+  beyond_inputs.hidden_from = options.hidden.from;
+  beyond_inputs.hidden_to = options.hidden.to;
+  beyond_inputs.targets_mm = figure8.targets_mm;
+  beyond_inputs.rig = rig.get();
+  beyond_inputs.bp_open_loop = runs[0];
+  beyond_inputs.threads = options.threads;
+  const BeyondResult beyond = RunBeyond(beyond_inputs, options.beyond);
+  stage("beyond");
+
   // 7. Files: models, runs, evaluations, sweeps; Table 1 from them.
   const std::string samples_sha = inputs[0].sha256, elongation_sha = inputs[1].sha256;
   for (std::size_t m = 0; m < models.size(); ++m) {
@@ -426,6 +445,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                                 samples_name}));
   }
   WriteFileAtomic(staging / "best.json", ReadFileOrThrow(staging / "models/bp.json"));
+  MakeDirectories(staging / "beyond");
+  for (const auto& [name, text] : beyond.files) WriteFileAtomic(staging / name, text);
   ojson hidden_best = {{"trainer", hidden_choice.trainer}, {"hidden", hidden_choice.hidden},
                        {"run", hidden_choice.run},
                        {"median_validation_r2", Num(hidden_choice.median_validation_r2)},
@@ -468,6 +489,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                                     "and reached paths in top and side views."});
   }
   specs.push_back({MakeFig11(fig_models), "Fig. 11: position error at every waypoint of the figure-8."});
+  specs.push_back({beyond.figure, beyond.figure_caption});
   std::vector<ReportFigure> figures(specs.size());
   ParallelFor(specs.size(), options.threads, [&](std::size_t i) {
     const PlotSpec& s = specs[i].first;
@@ -618,6 +640,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     s.Figure("fig9");
     report.sections.push_back(s);
   }
+  report.sections.push_back(beyond.section);
   {
     ReportSection s;
     s.title = "Reproducibility";
@@ -716,6 +739,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   j["bp_ahead_of_analytical"] = bp_ahead;
   j["best_model"] = "bp";
   j["best_file"] = "best.json";
+  j["beyond"] = beyond.metrics;
   for (const std::string& format : ReporterFormats()) {
     const auto reporter = MakeReporter(format);
     WriteFileAtomic(staging / reporter->file_name(), reporter->Render(report));
@@ -728,6 +752,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   timing["seconds_total"] = result.seconds;
   for (const auto& [name, s] : result.stage_seconds) timing["stages"][name] = s;
   timing["threads"] = ResolveThreads(options.threads);
+  timing["beyond"] = beyond.timing;
   WriteFileAtomic(staging / "timing.json", timing.dump(1) + "\n");
   staging.Commit({"report.md", "report.html"});
 

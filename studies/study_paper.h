@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "hw/rig_factory.h"
+#include "studies/beyond.h"
 #include "studies/bp_training.h"
 #include "studies/drive.h"
 #include "studies/figure8.h"
@@ -55,6 +56,7 @@ struct PaperStudyOptions {
   double cap_mm = 0.0;
   Figure8Options figure8;
   DriveOptions drive;
+  BeyondOptions beyond;             // issue 8: closed loop, bp-hysteresis, ensemble, global init
   std::string gnuplot = "gnuplot";
   std::string pointer_path;         // "best" pointer file to update ("" = none)
 
