@@ -133,8 +133,10 @@ TEST(ElongationFit, ResidualPassesCeresGradientChecker) {
   for (double k : {0.5, 2.128, 7.0}) {
     for (double l0 : {180.0, 210.0}) {
       const double* params[] = {&k, &l0};
-      ceres::GradientChecker::ProbeResults results;
-      EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
+      // No ProbeResults: its Eigen matrices are allocated inside Ceres, and an
+      // AddressSanitizer build of this file would free them with Eigen's
+      // handmade aligned free.
+      EXPECT_TRUE(checker.Probe(params, 1e-7, nullptr)) << k << " " << l0;
     }
   }
   // And by hand: d r / d k = -r_p / k, with r_p the predicted pressure.

@@ -267,8 +267,10 @@ TEST_P(ForwardJacobian, PassesCeresGradientChecker) {
   for (const Vec3& pk : {Vec3(0, 0, 0), Vec3(50, 50, 50), Vec3(200, 0, 0), Vec3(10, 120, 190),
                          Vec3(200, 200, 0), Vec3(100, 100.001, 100)}) {
     const double* params[] = {pk.data()};
-    ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(params, 1e-6, &results)) << results.error_log;
+    // No ProbeResults here: it holds Eigen matrices allocated inside Ceres,
+    // which an AddressSanitizer build of this file would free with Eigen's
+    // handmade aligned free (Eigen disables glibc's aligned malloc under ASan).
+    EXPECT_TRUE(checker.Probe(params, 1e-6, nullptr)) << pk.transpose();
   }
 }
 
