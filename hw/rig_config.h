@@ -20,9 +20,9 @@ namespace softik {
 struct RigGeometry {
   double body_length_mm = 190.0;   // soft body, base plate to tip cap
   double cap_length_mm = 20.0;     // rigid tip cap; the marker sits at its end
-  double body_radius_mm = 14.5;    // outer radius of the silicone body
+  double body_radius_mm = 15.5;    // outer radius of the silicone body
   double chamber_offset_mm = 10.0;  // d: chamber centre to axis
-  double chamber_radius_mm = 3.5;  // inner radius of each fibre-restrained chamber
+  double chamber_radius_mm = 4.5;  // inner radius of each fibre-restrained chamber
   std::array<double, 3> chamber_angles_deg = {90.0, 210.0, 330.0};
 
   // Pressure-bearing area of one chamber, pi r^2 (the paper's A), mm^2.
@@ -37,8 +37,8 @@ struct RigGeometry {
 // Strain-stiffening Yeoh solid, W = sum_k C_k (I1 - 3)^k, applied fibre by
 // fibre over the cross-section; gravity acts along +z (the rig hangs).
 struct RigMaterial {
-  double yeoh_c1_mpa = 0.04;   // initial shear modulus mu0 = 2 C1
-  double yeoh_c2_mpa = 0.25;  // > 0: stiffening with stretch
+  double yeoh_c1_mpa = 0.06;   // initial shear modulus mu0 = 2 C1
+  double yeoh_c2_mpa = 0.5;   // > 0: stiffening with stretch
   double yeoh_c3_mpa = 0.0;
   double density_kg_m3 = 1100.0;   // silicone body
   double cap_mass_g = 15.0;        // rigid tip cap with marker
