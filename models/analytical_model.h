@@ -32,11 +32,11 @@ struct AnalyticalParameters {
   double d_mm = 10.0;        // axis to chamber centre
   double cap_mm = 0.0;       // rigid straight cap from the arc's end to the marker (0: paper)
   // Eq. (22)'s areas, used only to derive mu0; 0 = not known (mu0 is NaN).
-  // Defaults: the nominal rig (hw/rig_config.h RigGeometry), chambers of radius
-  // 3.5 mm in a body of radius 14.5 mm; `softik calibrate` takes them from the
-  // rig configuration itself.
-  double chamber_area_mm2 = 12.25 * 3.14159265358979323846;   // A = pi 3.5^2, one chamber
-  double projected_area_mm2 = 173.5 * 3.14159265358979323846;  // A' = pi (14.5^2 - 3 3.5^2)
+  // Defaults: the nominal simulated rig (hw/rig_config.h RigGeometry at commit
+  // 513ae30), chambers of radius 4.5 mm in a body of radius 15.5 mm. `softik
+  // calibrate` takes d, A and A' from the rig configuration itself.
+  double chamber_area_mm2 = 20.25 * 3.14159265358979323846;   // A = pi 4.5^2, one chamber
+  double projected_area_mm2 = 179.5 * 3.14159265358979323846;  // A' = pi (15.5^2 - 3 4.5^2)
 
   // k, l0, d > 0 and finite, cap >= 0, areas >= 0 (both or neither > 0).
   bool IsValid(std::string* error) const;
