@@ -209,8 +209,8 @@ Vec3 RodModel::MarkerNear(const Vec3& p_kpa) const {
   return Shape(q).marker_mm;
 }
 
-// Yeoh fibre law (uniaxial, incompressible): nominal stress, MPa, and its
-// derivative with respect to the stretch lambda.
+// Yeoh fibre law (uniaxial, incompressible; hw/README.md eqs. R3-R5): nominal
+// stress, MPa, and its derivative with respect to the stretch lambda.
 //   S = 2 (l - l^-2) W1,  W1 = C1 + 2 C2 x + 3 C3 x^2,  x = I1 - 3 = l^2 + 2/l - 3.
 bool RodModel::Section(double nu, double kx, double ky, Vector3d* f, Matrix3d* d) const {
   const double c1 = config_.material.yeoh_c1_mpa, c2 = config_.material.yeoh_c2_mpa,
@@ -282,8 +282,8 @@ void RodModel::Forward(const Eigen::VectorXd& q, Kinematics* k) const {
 
 // Equilibrium of the part distal to each section (dead loads: gravity on the
 // segments and the cap) against the material's resultants, with the chambers'
-// pressure carried by the fluid (DESIGN: the material carries the total load
-// plus P A_i at offset rho_i; hw/README.md, eqs. R1-R2):
+// pressure carried by the fluid (the silicone carries the external load plus
+// each chamber's thrust P_i A_i at its offset rho_i; hw/README.md, eqs. R1-R2):
 //   joint l:   Qm_l^T (A_l x e_z) + sum_i P_i A_i (rho_i x e3) - M(nu_l, kappa_l) = 0
 //   segment j: W_j (Q_j e3 . e_z) + sum_i P_i A_i - N(nu_j, kappa_j) = 0
 bool RodModel::Evaluate(const Eigen::VectorXd& q, const Vec3& p_kpa, Eigen::VectorXd* residual,

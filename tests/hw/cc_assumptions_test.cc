@@ -96,6 +96,15 @@ TEST(ConstantCurvatureAssumptions, Magnitudes) {
   EXPECT_LT(angle, 80.0);
   EXPECT_GT(arc_dev, 1.0);
 
+  // Coupling: the same pressure differences at a higher mean pressure bend
+  // less (the stretched body is stiffer); eqs. (15)-(21) bend by differences.
+  const double a_low = std::acos(rod.Solve(Vec3(100, 0, 0)).tip_frame(2, 2)) * kDeg;
+  const double a_high = std::acos(rod.Solve(Vec3(200, 100, 100)).tip_frame(2, 2)) * kDeg;
+  Figure("tip angle at (100,0,0)", a_low, "deg");
+  Figure("tip angle at (200,100,100), the same differences", a_high, "deg");
+  Figure("tip angle at (200,0,0) / twice that at (100,0,0)", angle / (2.0 * a_low), "");
+  EXPECT_GT(a_low - a_high, 1.0);
+
   RigConfig weightless = config;
   weightless.material.gravity_m_s2 = 0.0;
   RodModel rod0(weightless, MakeBuild(weightless));
