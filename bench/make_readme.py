@@ -311,7 +311,11 @@ def main():
     out.append("")
     out.append("## How it is measured")
     out.append("")
-    out.append("- `bench/run` builds the release preset (`scripts/setup release`), writes the "
+    build = machine.get("build", "")
+    how = ("builds the release preset (`scripts/setup release`)" if build.startswith("release")
+           else "builds the release preset (`scripts/setup release`) or, as in this run, takes "
+                "the Release build named by SOFTIK_BENCH_BUILD")
+    out.append(f"- `bench/run` {how}, writes the "
                "samples file, runs `inference_bench`, `train_bench`, `lm_linear_solver_bench` "
                "and `sweep_bench` with "
                "`--benchmark_repetitions`, then `bench/run_peers.py`, then `/usr/bin/time -v "
