@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <type_traits>
 
 #include "test_util.h"
 
@@ -37,6 +38,13 @@ TEST(Encode, RequestsHaveSeqVerbAndChecksum) {
   EXPECT_EQ(Request(*sp).name(), "SET");
   EXPECT_EQ(Request(*sp).Encode(3), EncodeSet(3, *sp));
 }
+
+// The structure that keeps pressures above the limit off the wire: a SET
+// request can only be made from a SetPoint, and a SetPoint only by Make().
+static_assert(!std::is_default_constructible_v<SetPoint>);
+static_assert(!std::is_constructible_v<SetPoint, Vec3>);
+static_assert(!std::is_constructible_v<Request, std::string>);
+static_assert(!std::is_constructible_v<Request, Vec3>);
 
 TEST(SetPoint, ExistsOnlyWithinTheLimits) {
   const PressureLimits limits{0, 200};
