@@ -200,7 +200,7 @@ TEST_F(StudyTest, HtmlReportOpensInHeadlessChromium) {
   const fs::path d = Root() / "one";
   std::size_t figures = 0;
   for (const auto& e : fs::directory_iterator(d / "figures")) figures += e.path().extension() == ".svg";
-  ASSERT_EQ(figures, 5u + 4u + 1u);
+  ASSERT_EQ(figures, 5u + 4u + 1u + 1u);  // + fig-closed-loop (beyond the paper, studies/beyond.h)
   const std::string html = ReadText((d / "report.html").string());
   EXPECT_EQ(html.find("src=\"figures/"), std::string::npos) << "the HTML must embed its figures";
   ScratchDir scratch;
