@@ -48,6 +48,21 @@ TEST(BeyondCli, TrainPredictWithUncertaintyAndDriveClosedLoop) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_LE(j["mean_mm"].get<double>(), j["mean_before_mm"].get<double>() + 0.5);
   EXPECT_EQ(ReadRun(dir / "run.csv").size(), 3u);
+
+  // `softik drive --closed-loop` writes the extra columns; plain drive does not.
+  r = RunSoftik("drive --model h.json --targets path.csv --out cl.csv --closed-loop --max-iterations 2",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const CsvTable cl = CsvTable::Parse("cl.csv", ReadText(dir / "cl.csv"));
+  ASSERT_GE(cl.Find("iterations"), 0);
+  for (const auto& row : cl.rows()) EXPECT_LE(cl.Integer(row, cl.Find("iterations")), 2);
+  EXPECT_EQ(ReadRun(dir / "cl.csv").size(), 3u);
+  r = RunSoftik("drive --model h.json --targets path.csv --out open.csv", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_LT(CsvTable::Parse("open.csv", ReadText(dir / "open.csv")).Find("iterations"), 0);
+  r = RunSoftik("drive --model h.json --targets path.csv --out bad.csv --closed-loop --max-iterations -1",
+                dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
 }
 
 TEST(BeyondCli, BadInputExitsTwoWithOneLine) {
