@@ -155,7 +155,9 @@ TEST(InversionModel, RespectsNarrowLimits) {
   EXPECT_TRUE(narrow.Contains(p.pressures_kpa));
 }
 
-TEST(InversionModel, WarmStartIsFast) {
+// Speed is measured by bench/inference_bench (warm inversion <= 50 us); here
+// only that a warm-started dense path solves every target.
+TEST(InversionModel, WarmStartFollowsADensePath) {
   InversionModel inv(Analytical(), {}, kLimits);
   std::vector<Vec3> path;
   for (int i = 0; i <= 400; ++i) {
@@ -163,15 +165,8 @@ TEST(InversionModel, WarmStartIsFast) {
     path.push_back(inv.forward().Tip(
         Vec3(100 + 60 * std::sin(t), 100 + 60 * std::sin(t + 2.1), 100 + 60 * std::sin(2 * t))));
   }
-  const auto t0 = std::chrono::steady_clock::now();
   const auto out = inv.PredictPath(path);
-  const double us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
-      path.size();
   for (const auto& p : out) EXPECT_EQ(p.status, PredictionStatus::kOk);
-  RecordProperty("warm_us_per_target", std::to_string(us));
-  // Generous: the budget is 50 us in an optimised build; sanitizers are slower.
-  EXPECT_LT(us, 2000.0);
 }
 
 TEST(InversionOptions, ValidationAndJson) {
