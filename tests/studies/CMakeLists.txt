@@ -3,3 +3,9 @@ softik_test(softik_studies_test
   DEPS softik::studies softik_testing)
 target_compile_definitions(softik_studies_test PRIVATE
   SOFTIK_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+# GCC 12 warns "may be used uninitialized" inside libstdc++'s std::regex when
+# the sanitizers instrument it (a false positive the GCC manual warns of for
+# -fsanitize builds); study_test.cc uses std::regex.
+if(SOFTIK_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(study_test.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
