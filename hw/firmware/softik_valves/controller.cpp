@@ -83,7 +83,10 @@ bool ParseMilli(const char* text, int32_t* milli) {
   }
   if (*text != '\0' || (int_digits == 0 && frac_digits == 0)) return false;
   for (int d = frac_digits; d < 3; ++d) frac *= 10;
-  const int32_t value = whole * 1000 + frac;
+  // Seven integer digits overflow int32 milli-units: saturate, which is still
+  // outside any pressure limit and so refused as such.
+  const int32_t kMaxMilli = 2147483647;
+  const int32_t value = whole > (kMaxMilli - 999) / 1000 ? kMaxMilli : whole * 1000 + frac;
   *milli = negative ? -value : value;
   return true;
 }
