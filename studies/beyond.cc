@@ -86,22 +86,6 @@ void BeyondOptions::MakeQuick() {
   init_lm_restarts = 2;
 }
 
-TrainerOptions TrainerOptionsOf(const SweepRunSpec& spec, const BpTrainSettings& settings) {
-  TrainerOptions o;
-  o.hidden = spec.hidden;
-  if (!ParseTrainerKind(spec.trainer, &o.solver)) {
-    throw InputError("unknown trainer '" + spec.trainer + "' (lm, gd)");
-  }
-  if (spec.lr > 0.0) o.learning_rate = spec.lr;
-  o.max_iterations = settings.max_iterations;
-  o.goal_mse = settings.goal_mse;
-  ParseGdMode(settings.gd_mode, &o.gd_mode);
-  o.seed = spec.seed;
-  o.restarts = settings.restarts;
-  o.num_threads = 1;
-  return o;
-}
-
 SampleFile CollectExcitation(Rig& rig, int steps, std::uint64_t seed, double margin_pct) {
   if (steps < 1 || steps > 1000000) throw InputError("excitation: steps must be in [1, 1000000]");
   if (!(margin_pct >= 0.0 && margin_pct < 50.0)) {

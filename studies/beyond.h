@@ -86,9 +86,6 @@ struct BeyondResult {
   InitComparison init;
 };
 
-// The trainer options a sweep's run was trained with (as
-// MakeBpTrainCallback builds them), for the extensions to train alike.
-TrainerOptions TrainerOptionsOf(const SweepRunSpec& spec, const BpTrainSettings& settings);
 
 // Throws an input Error for invalid options or missing inputs; rig and
 // training errors propagate.

@@ -38,24 +38,27 @@ std::string BpTrainSettings::ToJsonString() const {
   return j.dump();
 }
 
+TrainerOptions TrainerOptionsOf(const SweepRunSpec& spec, const BpTrainSettings& settings) {
+  TrainerOptions o;
+  o.hidden = spec.hidden;
+  if (!ParseTrainerKind(spec.trainer, &o.solver)) {
+    throw InputError("unknown trainer '" + spec.trainer + "' (lm, gd)");
+  }
+  if (spec.lr > 0.0) o.learning_rate = spec.lr;
+  o.max_iterations = settings.max_iterations;
+  o.goal_mse = settings.goal_mse;
+  ParseGdMode(settings.gd_mode, &o.gd_mode);
+  o.seed = spec.seed;
+  o.restarts = settings.restarts;
+  o.num_threads = 1;
+  return o;
+}
+
 TrainCallback MakeBpTrainCallback(const BpTrainSettings& settings, const PressureLimits& limits) {
   std::string why;
   if (!settings.IsValid(&why)) throw InputError(why);
-  GdMode mode = GdMode::kBatch;
-  ParseGdMode(settings.gd_mode, &mode);
-  return [settings, limits, mode](const SweepRunSpec& spec, const Pairs& fit) {
-    TrainerOptions o;
-    o.hidden = spec.hidden;
-    if (!ParseTrainerKind(spec.trainer, &o.solver)) {
-      throw InputError("unknown trainer '" + spec.trainer + "' (lm, gd)");
-    }
-    if (spec.lr > 0.0) o.learning_rate = spec.lr;
-    o.max_iterations = settings.max_iterations;
-    o.goal_mse = settings.goal_mse;
-    o.gd_mode = mode;
-    o.seed = spec.seed;
-    o.restarts = settings.restarts;
-    o.num_threads = 1;  // the sweep is parallel over trainings
+  return [settings, limits](const SweepRunSpec& spec, const Pairs& fit) {
+    const TrainerOptions o = TrainerOptionsOf(spec, settings);
     TrainingSummary summary;
     std::shared_ptr<const InverseModel> model = TrainBpInverse(fit, o, limits, &summary);
     TrainedRun run;

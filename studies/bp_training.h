@@ -7,6 +7,8 @@
 //   auto results = RunSweep(specs, data, train, threads);
 #pragma once
 
+#include "solvers/trainer.h"
+
 #include <string>
 
 #include "core/types.h"
@@ -29,5 +31,10 @@ struct BpTrainSettings {
 
 // Throws an input Error for invalid settings.
 TrainCallback MakeBpTrainCallback(const BpTrainSettings& settings, const PressureLimits& limits);
+
+// The trainer options MakeBpTrainCallback trains a sweep's run `spec` with
+// (one thread per training), for other code to train alike. Throws an input
+// Error for an unknown trainer.
+TrainerOptions TrainerOptionsOf(const SweepRunSpec& spec, const BpTrainSettings& settings);
 
 }  // namespace softik
