@@ -1,8 +1,8 @@
 // Where LM's time goes: Ceres Levenberg-Marquardt on the paper's training
 // problem (3-13-3, 108 pairs, 324 residuals x 94 parameters) with each dense
 // linear solver, a fixed 40 iterations from the same seeded start, so the
-// per-iteration cost of DENSE_QR (the trainer's choice) and of
-// DENSE_NORMAL_CHOLESKY can be compared. The residuals are the trainer's
+// per-iteration cost of DENSE_QR and of DENSE_NORMAL_CHOLESKY (the trainer's
+// choice) can be compared. The residuals are the trainer's
 // (solvers/trainer.h loss), written here on the public BpNetwork API.
 //
 //   lm_linear_solver_bench --benchmark_repetitions=5

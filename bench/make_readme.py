@@ -165,8 +165,8 @@ def lm_solver_note(lm_solver):
         return None
     ratio = statistics.median(qr) / statistics.median(ch)
     same = abs(mse_qr[0] - mse_ch[0]) <= 1e-6 * max(mse_qr[0], 1e-300)
-    return (f"LM's time per iteration is mostly the dense linear solve: with "
-            f"DENSE_NORMAL_CHOLESKY instead of the trainer's DENSE_QR, Ceres is "
+    return (f"LM's time per iteration is mostly the dense linear solve: with the "
+            f"trainer's DENSE_NORMAL_CHOLESKY instead of DENSE_QR, Ceres is "
             f"{fmt(ratio)}x faster per iteration on this problem, reaching "
             f"{'the same' if same else 'a different'} MSE after 40 iterations "
             f"({fmt(mse_ch[0], 4)} vs {fmt(mse_qr[0], 4)}).")

@@ -50,12 +50,20 @@ int Run(int argc, char** argv) {
   app.add_option("--goal", options.goal_mse, "stop at this training MSE (0: never)")
       ->capture_default_str();
   app.add_option("--seed", options.seed)->capture_default_str();
+  std::string init = std::string(softik::ToString(options.init));
+  app.add_option("--init", init, "nguyen-widrow or uniform")->capture_default_str();
+  app.add_option("--init-scale", options.init_scale)->capture_default_str();
+  app.add_option("--restarts", options.restarts)->capture_default_str();
   app.add_option("--repeats", repeats, "timed trainings; seconds is their median")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (!softik::ParseTrainerKind(solver, &options.solver)) {
     std::fprintf(stderr, "softik_train_bench: error: --solver must be lm or gd\n");
+    return 2;
+  }
+  if (!softik::ParseInitKind(init, &options.init)) {
+    std::fprintf(stderr, "softik_train_bench: error: --init must be nguyen-widrow or uniform\n");
     return 2;
   }
 

@@ -1,8 +1,10 @@
 // Ceres Levenberg-Marquardt training of the BP network: one parameter block
 // (all 7m+3 weights and biases), all 3N residuals in one cost function with
-// the analytic backpropagation Jacobian, DENSE_QR (the Jacobian is small and
-// dense: 3N x (7m+3), e.g. 324 x 94). Stops at the goal N_P (an
-// IterationCallback), at N_T iterations or at Ceres' tolerances.
+// the analytic backpropagation Jacobian, DENSE_NORMAL_CHOLESKY (the Jacobian
+// is small and dense: 3N x (7m+3), e.g. 324 x 94; LM's damping keeps the
+// normal equations positive definite, and they take the same steps as
+// DENSE_QR 2.4 times faster: bench/lm_linear_solver_bench). Stops at the goal
+// N_P (an IterationCallback), at N_T iterations or at Ceres' tolerances.
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -59,7 +61,7 @@ class LmTrainer final : public Trainer {
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
     so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    so.linear_solver_type = ceres::DENSE_QR;
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = o.max_iterations;
     so.function_tolerance = o.function_tolerance;
     so.gradient_tolerance = o.gradient_tolerance;

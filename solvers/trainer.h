@@ -31,7 +31,7 @@
 namespace softik {
 
 enum class TrainerKind {
-  kLevenbergMarquardt,  // "lm": Ceres LM over all residuals, DENSE_QR
+  kLevenbergMarquardt,  // "lm": Ceres LM over all residuals, DENSE_NORMAL_CHOLESKY
   kGradientDescent,     // "gd": eq. (7)
 };
 enum class GdMode {
