@@ -23,6 +23,31 @@ void AddJsonFlag(CLI::App* cmd, bool* json) {
   cmd->add_flag("--json", *json, "print one JSON object on stdout instead of text");
 }
 
+void AddRigArgs(CLI::App* cmd, RigArgs* a, bool with_ideal) {
+  cmd->add_option("--rig", a->rig, "sim | serial:DEVICE | exec:COMMAND")->capture_default_str();
+  cmd->add_option("--rig-config", a->rig_config,
+                  "JSON file overriding the rig's parameters (hw/README.md; exec rigs get "
+                  "it as $SOFTIK_RIG_CONFIG)");
+  cmd->add_option("--cameras", a->cameras, "cameras.yml of the real rig");
+  if (with_ideal) {
+    cmd->add_flag("--ideal", a->ideal,
+                  "simulated rig without noise, ripple or hysteresis (exec rigs get "
+                  "$SOFTIK_RIG_IDEAL=1)");
+  }
+  AddLimitsOption(cmd, &a->limits);
+}
+
+RigOptions MakeRigOptions(const RigArgs& a, std::uint64_t seed) {
+  RigOptions o;
+  o.spec = a.rig;
+  o.config_path = a.rig_config;
+  o.cameras_path = a.cameras;
+  o.seed = seed;
+  o.ideal = a.ideal;
+  o.limits = ParseLimits(a.limits, "--limits");
+  return o;
+}
+
 nlohmann::ordered_json JsonDouble(double value) {
   if (!std::isfinite(value)) return nullptr;
   return value;

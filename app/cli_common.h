@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/types.h"
+#include "hw/rig_factory.h"
 
 namespace softik::app {
 
@@ -20,6 +21,19 @@ void AddThreadsOption(CLI::App* cmd, int* threads);
 void AddLimitsOption(CLI::App* cmd, std::string* limits);
 // --json
 void AddJsonFlag(CLI::App* cmd, bool* json);
+
+// The rig options of every command that talks to a rig (CLI.md).
+struct RigArgs {
+  std::string rig = "sim";   // --rig sim | serial:DEVICE | exec:COMMAND
+  std::string rig_config;    // --rig-config FILE
+  std::string cameras;       // --cameras cameras.yml
+  bool ideal = false;        // --ideal (only where with_ideal)
+  std::string limits = "0:200";
+};
+// Adds --rig, --rig-config, --cameras, --limits and, when `with_ideal`, --ideal.
+void AddRigArgs(CLI::App* cmd, RigArgs* a, bool with_ideal);
+// The parsed options (throws an input Error for bad --limits).
+RigOptions MakeRigOptions(const RigArgs& a, std::uint64_t seed);
 
 // Prints `j` on stdout as one JSON object and a newline; NaN becomes null.
 void PrintJson(const nlohmann::ordered_json& j);

@@ -38,28 +38,8 @@
 namespace softik::app {
 namespace {
 
-struct RigArgs {
-  std::string rig = "sim";
-  std::string rig_config;
-  std::string cameras;
-  std::string limits = "0:200";
-};
-
-void AddRig(CLI::App* cmd, RigArgs* a) {
-  cmd->add_option("--rig", a->rig, "sim | serial:DEVICE | exec:COMMAND")->capture_default_str();
-  cmd->add_option("--rig-config", a->rig_config, "JSON file overriding the rig's parameters");
-  cmd->add_option("--cameras", a->cameras, "cameras.yml of the real rig");
-  AddLimitsOption(cmd, &a->limits);
-}
-
 std::unique_ptr<Rig> Make(const RigArgs& a, std::uint64_t seed) {
-  RigOptions o;
-  o.spec = a.rig;
-  o.config_path = a.rig_config;
-  o.cameras_path = a.cameras;
-  o.seed = seed;
-  o.limits = ParseLimits(a.limits, "--limits");
-  return MakeRig(o);
+  return MakeRig(MakeRigOptions(a, seed));
 }
 
 struct TrainArgs {
@@ -320,7 +300,7 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
     cmd->add_option("--steps", a->steps, "commands")->capture_default_str();
     cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")->capture_default_str();
-    AddRig(cmd, &a->rig);
+    AddRigArgs(cmd, &a->rig, false);
     AddSeedOption(cmd, &a->seed);
     cmd->callback([a] {
       std::unique_ptr<Rig> rig = Make(a->rig, a->seed);
@@ -357,7 +337,7 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--out", a->out, "run file to write (run.csv plus iterations, commands, error_before_mm)")
         ->required();
     AddClosedLoopOptions(cmd, &a->closed_loop);
-    AddRig(cmd, &a->rig);
+    AddRigArgs(cmd, &a->rig, false);
     AddSeedOption(cmd, &a->seed);
     AddJsonFlag(cmd, &a->json);
     cmd->callback([a] {
@@ -394,7 +374,7 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--from", a->from, "init comparison: smallest hidden size")->capture_default_str();
     cmd->add_option("--to", a->to, "init comparison: largest hidden size")->capture_default_str();
     cmd->add_flag("--quick", a->quick, "one grid pass, fewer corrections, members and starts");
-    AddRig(cmd, &a->rig);
+    AddRigArgs(cmd, &a->rig, false);
     AddSeedOption(cmd, &a->seed);
     AddThreadsOption(cmd, &a->threads);
     AddJsonFlag(cmd, &a->json);

@@ -18,12 +18,8 @@ namespace {
 
 struct CollectArgs {
   std::string out;
-  std::string rig = "sim";
-  std::string rig_config;
-  std::string cameras;
+  RigArgs rig;
   std::uint64_t seed = 1;
-  std::string limits = "0:200";
-  bool ideal = false;
   bool resume = false;
   int repeats = 5;
   double step_kpa = 20.0;
@@ -32,29 +28,16 @@ struct CollectArgs {
 
 void AddRigOptions(CLI::App* cmd, CollectArgs* a) {
   cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
-  cmd->add_option("--rig", a->rig, "sim | serial:DEVICE | exec:COMMAND")->capture_default_str();
-  cmd->add_option("--rig-config", a->rig_config, "JSON file overriding the rig's parameters (hw/README.md)");
-  cmd->add_option("--cameras", a->cameras, "cameras.yml of the real rig");
-  cmd->add_flag("--ideal", a->ideal, "simulated rig without noise, ripple or hysteresis");
+  AddRigArgs(cmd, &a->rig, true);
   cmd->add_option("--repeats", a->repeats, "measurements of each point (passes)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->add_flag("--resume", a->resume,
                 "resumable: rows go to OUT.partial as measured; run again to continue after a stop");
   AddSeedOption(cmd, &a->seed);
-  AddLimitsOption(cmd, &a->limits);
 }
 
-std::unique_ptr<Rig> OpenRig(const CollectArgs& a) {
-  RigOptions options;
-  options.spec = a.rig;
-  options.config_path = a.rig_config;
-  options.cameras_path = a.cameras;
-  options.seed = a.seed;
-  options.ideal = a.ideal;
-  options.limits = ParseLimits(a.limits, "--limits");
-  return MakeRig(options);
-}
+std::unique_ptr<Rig> OpenRig(const CollectArgs& a) { return MakeRig(MakeRigOptions(a.rig, a.seed)); }
 
 // Collects with `collect` (a CollectElongation or CollectGrid call) into
 // args.out: whole at the end, or through OUT.partial with --resume.

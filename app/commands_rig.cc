@@ -258,21 +258,12 @@ void RegisterImport(CLI::App& app) {
 void RegisterRigCheck(CLI::App& app) {
   CLI::App* rig = app.add_subcommand("rig", "look at a rig");
   rig->require_subcommand(1);
-  struct CheckArgs {
-    std::string rig = "sim", cameras, limits = "0:200";
-  };
-  auto a = std::make_shared<CheckArgs>();
+  auto a = std::make_shared<RigArgs>();
   CLI::App* check = rig->add_subcommand(
       "check", "connect, print what the rig reports, read the sensors and the tip, vent");
-  check->add_option("--rig", a->rig, "sim | serial:DEVICE | exec:COMMAND")->capture_default_str();
-  check->add_option("--cameras", a->cameras, "cameras.yml of the real rig");
-  AddLimitsOption(check, &a->limits);
+  AddRigArgs(check, a.get(), true);
   check->callback([a] {
-    RigOptions o;
-    o.spec = a->rig;
-    o.cameras_path = a->cameras;
-    o.limits = ParseLimits(a->limits, "--limits");
-    std::unique_ptr<Rig> rig = MakeRig(o);
+    std::unique_ptr<Rig> rig = MakeRig(MakeRigOptions(*a, 1));
     rig->Vent();
     std::cout << "rig: " << rig->Describe() << "\n";
     std::cout << "limits: " << rig->limits().ToString() << " kPa\n";

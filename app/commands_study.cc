@@ -32,33 +32,6 @@
 namespace softik::app {
 namespace {
 
-struct RigArgs {
-  std::string rig = "sim";
-  std::string rig_config;
-  std::string cameras;
-  bool ideal = false;
-  std::string limits = "0:200";
-};
-
-void AddRigArgs(CLI::App* cmd, RigArgs* a, bool with_ideal) {
-  cmd->add_option("--rig", a->rig, "sim | serial:DEVICE | exec:COMMAND")->capture_default_str();
-  cmd->add_option("--rig-config", a->rig_config, "JSON file overriding the rig's parameters (hw/README.md)");
-  cmd->add_option("--cameras", a->cameras, "cameras.yml of the real rig");
-  if (with_ideal) cmd->add_flag("--ideal", a->ideal, "simulated rig without noise, ripple or hysteresis");
-  AddLimitsOption(cmd, &a->limits);
-}
-
-RigOptions MakeRigOptions(const RigArgs& a, std::uint64_t seed) {
-  RigOptions o;
-  o.spec = a.rig;
-  o.config_path = a.rig_config;
-  o.cameras_path = a.cameras;
-  o.seed = seed;
-  o.ideal = a.ideal;
-  o.limits = ParseLimits(a.limits, "--limits");
-  return o;
-}
-
 // ---- trajectory figure8 ----------------------------------------------------
 
 struct TrajectoryArgs {

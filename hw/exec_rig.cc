@@ -8,7 +8,10 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -72,9 +75,16 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
   const char* argv[] = {"sh", "-c", command.c_str(), nullptr};
   std::vector<std::string> env_strings;
   for (char** e = environ; *e != nullptr; ++e) {
-    if (std::strncmp(*e, "SOFTIK_SEED=", 12) != 0) env_strings.emplace_back(*e);
+    const std::string_view entry(*e);
+    if (entry.starts_with("SOFTIK_SEED=") || entry.starts_with("SOFTIK_RIG_CONFIG=") ||
+        entry.starts_with("SOFTIK_RIG_IDEAL=")) {
+      continue;  // softik's own settings replace the inherited ones
+    }
+    env_strings.emplace_back(entry);
   }
   if (options.seed) env_strings.push_back("SOFTIK_SEED=" + std::to_string(*options.seed));
+  if (!options.config_path.empty()) env_strings.push_back("SOFTIK_RIG_CONFIG=" + options.config_path);
+  if (options.ideal) env_strings.push_back("SOFTIK_RIG_IDEAL=1");
   std::vector<char*> envp;
   for (std::string& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
@@ -151,6 +161,17 @@ std::unique_ptr<Rig> StartExecRig(const std::string& command, const RigOptions& 
   ExecOptions exec;
   exec.protocol.limits = options.limits;
   exec.seed = options.seed;
+  exec.ideal = options.ideal;
+  if (!options.config_path.empty()) {
+    // Checked here, so a bad path is softik's error rather than the child's.
+    std::error_code ec;
+    const std::filesystem::path path = std::filesystem::absolute(options.config_path, ec);
+    std::ifstream probe(options.config_path);
+    if (ec || !probe || std::filesystem::is_directory(options.config_path, ec)) {
+      throw InputError(options.config_path + ": cannot read the rig configuration (--rig-config)");
+    }
+    exec.config_path = path.string();
+  }
   return std::make_unique<ExecRig>(command, exec);
 }
 

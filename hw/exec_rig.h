@@ -1,7 +1,8 @@
 // Any simulator as a rig: runs COMMAND with /bin/sh and speaks the rig
 // protocol (hw/PROTOCOL.md) over its stdin and stdout, the tip coming from
-// its TIP replies. Its stderr is left to the terminal; SOFTIK_SEED in its
-// environment carries --seed.
+// its TIP replies. Its stderr is left to the terminal; its environment
+// carries --seed as SOFTIK_SEED, --rig-config as SOFTIK_RIG_CONFIG (an
+// absolute path) and --ideal as SOFTIK_RIG_IDEAL=1, each unset when not given.
 //
 //   auto rig = StartExecRig("python3 hw/examples/rig_adapter.py", rig_options);
 //
@@ -28,6 +29,8 @@ struct ExecOptions {
   // Given to the child as the environment variable SOFTIK_SEED (--seed), so a
   // simulator with noise can be reproducible; unset: none.
   std::optional<std::uint64_t> seed;
+  std::string config_path;      // SOFTIK_RIG_CONFIG when not empty
+  bool ideal = false;           // SOFTIK_RIG_IDEAL=1 when true
 
   bool IsValid(std::string* error) const;
 };

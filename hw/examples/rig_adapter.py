@@ -5,15 +5,26 @@ lengthen as l_i/l0 - (l0/l_i)^3 = k p_i (the paper's eqs. 19-22).
 
     softik collect grid --rig exec:"python3 hw/examples/rig_adapter.py" --out s.csv
 Options: --noise-mm SD (Gaussian tip noise, default 0), --seed N (default:
-$SOFTIK_SEED, which softik sets from its --seed), --max-kpa P.
+$SOFTIK_SEED, which softik sets from its --seed), --max-kpa P. softik's
+--rig-config FILE arrives as $SOFTIK_RIG_CONFIG: a JSON object whose keys
+l0_mm, d_mm, k_per_mpa, noise_mm and max_kpa set those constants (others are
+ignored); --ideal arrives as $SOFTIK_RIG_IDEAL=1 and turns the noise off.
 Standard library only. Copy it and replace tip() with your simulator.
 """
-import binascii, math, os, random, sys
+import binascii, json, math, os, random, sys
 
 L0, D, K = 210.0, 20.0, 2.128          # rest length mm, chamber offset mm, 1/MPa
 ANGLES = [math.radians(a) for a in (90, 210, 330)]
 args = dict(zip(sys.argv[1::2], sys.argv[2::2]))
 NOISE, MAX_KPA = float(args.get("--noise-mm", 0)), float(args.get("--max-kpa", 200))
+if os.environ.get("SOFTIK_RIG_CONFIG"):
+    with open(os.environ["SOFTIK_RIG_CONFIG"], encoding="utf-8") as f:
+        config = json.load(f)
+    if isinstance(config, dict):
+        L0, D, K = (float(config.get(k, v)) for k, v in (("l0_mm", L0), ("d_mm", D), ("k_per_mpa", K)))
+        NOISE, MAX_KPA = float(config.get("noise_mm", NOISE)), float(config.get("max_kpa", MAX_KPA))
+if os.environ.get("SOFTIK_RIG_IDEAL") == "1":
+    NOISE = 0.0
 rng = random.Random(int(args.get("--seed", os.environ.get("SOFTIK_SEED", 1))))
 p = [0.0, 0.0, 0.0]
 

@@ -9,9 +9,15 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
 #include <thread>
 
 #include "core/error.h"
+#include "hw/rig_factory.h"
 
 namespace softik::testing {
 namespace {
@@ -122,6 +128,83 @@ TEST(ExecRig, TheSeedReachesTheSimulator) {
   };
   EXPECT_EQ(tip_with_seed(7), tip_with_seed(7));
   EXPECT_NE(tip_with_seed(7), tip_with_seed(8));
+}
+
+TEST(ExecRig, RigConfigAndIdealReachTheSimulator) {
+  char dir[] = "/tmp/softik_exec_cfg_XXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  const std::string config = std::string(dir) + "/rig.json";
+  {
+    std::ofstream f(config);
+    f << R"({"l0_mm": 150.0, "max_kpa": 120, "noise_mm": 0.5, "unknown_key": 1})";
+  }
+  RigOptions o;
+  o.spec = "exec:" + Adapter();
+  o.config_path = config;
+  {
+    std::unique_ptr<Rig> rig = MakeRig(o);
+    EXPECT_NEAR(rig->length_at_rest_mm(), 150.0, 3.0);  // noisy: 0.5 mm per axis
+    EXPECT_EQ(rig->limits().ToString(), "0:120");
+    const Vec3 a = rig->MeasureTip(), b = rig->MeasureTip();
+    EXPECT_NE(a, b);  // the file's noise is on
+  }
+  o.ideal = true;
+  {
+    std::unique_ptr<Rig> rig = MakeRig(o);
+    EXPECT_NEAR(rig->length_at_rest_mm(), 150.0, 1e-3);
+    EXPECT_EQ(rig->MeasureTip(), rig->MeasureTip());  // --ideal: no noise
+  }
+  // The parent's own SOFTIK_RIG_CONFIG does not leak into a rig without one.
+  ::setenv("SOFTIK_RIG_CONFIG", config.c_str(), 1);
+  o.config_path.clear();
+  o.ideal = false;
+  {
+    std::unique_ptr<Rig> rig = MakeRig(o);
+    EXPECT_NEAR(rig->length_at_rest_mm(), 210.0, 1e-3);
+  }
+  ::unsetenv("SOFTIK_RIG_CONFIG");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ExecRig, AMissingRigConfigIsSoftiksInputError) {
+  RigOptions o;
+  o.spec = "exec:" + Adapter();
+  o.config_path = "/nonexistent/rig.json";
+  try {
+    MakeRig(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/rig.json"), std::string::npos);
+  }
+}
+
+TEST(RigFactory, OptionsARigCannotHonourAreRefused) {
+  auto refused = [](RigOptions o, const std::string& option) {
+    try {
+      MakeRig(o);
+      return std::string("accepted");
+    } catch (const Error& e) {
+      if (e.exit_status() != 2) return std::string("exit status ") + std::to_string(e.exit_status());
+      return std::string(e.what()).rfind(option, 0) == 0 ? std::string("refused")
+                                                          : std::string("message: ") + e.what();
+    }
+  };
+  RigOptions sim;
+  sim.cameras_path = "cameras.yml";
+  EXPECT_EQ(refused(sim, "--cameras"), "refused");
+  RigOptions exec;
+  exec.spec = "exec:" + Adapter();
+  exec.cameras_path = "cameras.yml";
+  EXPECT_EQ(refused(exec, "--cameras"), "refused");
+  // Refused before the port is opened: no device is needed.
+  RigOptions serial;
+  serial.spec = "serial:/dev/nonexistent-softik";
+  serial.config_path = "rig.json";
+  EXPECT_EQ(refused(serial, "--rig-config"), "refused");
+  serial.config_path.clear();
+  serial.ideal = true;
+  EXPECT_EQ(refused(serial, "--ideal"), "refused");
 }
 
 TEST(ExecRig, EmptyCommandIsAnInputError) {
