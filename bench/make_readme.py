@@ -231,6 +231,22 @@ def peer_section(peers):
                  f">= {fmt(TARGET_PEER_RATIO)}x sooner | {ver} |")
     lines.append(f"| test R² there: softik LM (goal = target loss) vs {fastest} | "
                  f"{fmt(r2_lm, 4)} vs {fmt(r2_peer, 4)} | equal or better | {r2_ver} |")
+    pairs = [(a, b) for a, b in zip(methods["softik-lm@target"]["test_r2"],
+                                    methods[fastest]["test_r2"])
+             if a is not None and b is not None]
+    wins = sum(a >= b for a, b in pairs)
+    lines.append(f"| rounds in which softik LM's test R² is equal or better than {fastest}'s "
+                 f"(same round, same seed number) | {wins} of {len(pairs)} | | |")
+    if r2_lm < r2_peer:
+        lm_all = [v for v in methods["softik-lm@target"]["test_r2"] if v is not None]
+        peer_all = [v for v in methods[fastest]["test_r2"] if v is not None]
+        lines.append("")
+        spread_min = min(max(lm_all) - min(lm_all), max(peer_all) - min(peer_all))
+        relation = "smaller" if r2_peer - r2_lm < spread_min else "not smaller"
+        lines.append(f"The R² condition is not met: the medians differ by {fmt(r2_peer - r2_lm)}, "
+                     f"{relation} than the spread over initialisations of either method "
+                     f"(softik LM {fmt(min(lm_all), 4)}–{fmt(max(lm_all), 4)}, {fastest} "
+                     f"{fmt(min(peer_all), 4)}–{fmt(max(peer_all), 4)}).")
     return lines
 
 
