@@ -53,6 +53,9 @@ nlohmann::ordered_json JsonDouble(double value) {
   return value;
 }
 
-void PrintJson(const nlohmann::ordered_json& j) { std::cout << j.dump() << "\n"; }
+// Paths need not be UTF-8: bytes that are not print as U+FFFD.
+void PrintJson(const nlohmann::ordered_json& j) {
+  std::cout << j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+}
 
 }  // namespace softik::app

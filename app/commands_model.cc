@@ -62,9 +62,19 @@ bool IsPath(const std::vector<Target>& targets) {
   return !targets.empty();
 }
 
+// Predictions of independent targets on up to `threads` threads; each is
+// stored by index, so the result does not depend on the thread count.
+std::vector<Prediction> PredictEach(const InverseModel& model, const std::vector<Vec3>& tips,
+                                    int threads) {
+  std::vector<Prediction> out(tips.size());
+  ParallelFor(tips.size(), threads, [&](std::size_t i) { out[i] = model.Predict(tips[i]); });
+  return out;
+}
+
 struct PredictArgs {
   std::string model_path, targets_path, out_path;
   bool independent = false;
+  int threads = 0;
 };
 
 void RunPredict(const PredictArgs& args) {
@@ -75,7 +85,7 @@ void RunPredict(const PredictArgs& args) {
   for (const auto& t : targets) tips.push_back(t.tip_mm);
   const bool path = !args.independent && IsPath(targets);
   const std::vector<Prediction> predictions =
-      path ? loaded.model->PredictPath(tips) : loaded.model->PredictBatch(tips);
+      path ? loaded.model->PredictPath(tips) : PredictEach(*loaded.model, tips, args.threads);
   std::vector<PredictionRow> rows(targets.size());
   int clamped = 0, unreachable = 0;
   for (std::size_t i = 0; i < targets.size(); ++i) {
@@ -107,6 +117,7 @@ void RunPredict(const PredictArgs& args) {
 struct EvaluateArgs {
   std::string model_path, data_path, split = "paper";
   bool json = false;
+  int threads = 0;
 };
 
 void RunEvaluate(const EvaluateArgs& args) {
@@ -115,7 +126,8 @@ void RunEvaluate(const EvaluateArgs& args) {
   const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
   const Split split = MakeSplit(pairs, split_kind);
   const Pairs test = Subset(pairs, split.test);
-  const std::vector<Prediction> predictions = loaded.model->PredictBatch(test.tips_mm);
+  const std::vector<Prediction> predictions =
+      PredictEach(*loaded.model, test.tips_mm, args.threads);
   std::vector<Vec3> predicted;
   predicted.reserve(predictions.size());
   int clamped = 0, unreachable = 0;
@@ -273,6 +285,7 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_flag("--independent", args->independent,
                   "solve every target on its own (default: warm-start along the path when "
                   "every target has t_s)");
+    AddThreadsOption(cmd, &args->threads);
     cmd->callback([args] { RunPredict(*args); });
   }
   {
@@ -283,6 +296,7 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_option("--data", args->data_path, "samples.csv")->required();
     cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
     AddJsonFlag(cmd, &args->json);
+    AddThreadsOption(cmd, &args->threads);
     cmd->callback([args] { RunEvaluate(*args); });
   }
 }

@@ -1,16 +1,44 @@
 // softik: learn and compare inverse-kinematics models of a three-chamber soft
 // actuator. Exit status (CLI.md): 0 success, 2 bad usage or input, 1 other.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/version.h"
 
+namespace {
+
+// Prints "softik: error: MESSAGE" as exactly one line on stderr: control
+// characters (newlines, NUL, CR, ...) in the message become spaces, and a
+// message longer than 4000 bytes is cut.
+void PrintError(std::string_view message) {
+  constexpr std::size_t kMaxBytes = 4000;
+  std::string line = "softik: error: ";
+  for (std::size_t i = 0; i < message.size() && i < kMaxBytes; ++i) {
+    const auto c = static_cast<unsigned char>(message[i]);
+    line += c < 0x20 || c == 0x7f ? ' ' : static_cast<char>(c);
+  }
+  if (message.size() > kMaxBytes) line += "...";
+  line += '\n';
+  std::fwrite(line.data(), 1, line.size(), stderr);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  // Ceres and glog would otherwise log solver warnings to stderr, beside the
+  // one-line error of CLI.md; softik reports every failure itself.
+  // GLOG_minloglevel in the environment still chooses.
+  if (std::getenv("GLOG_minloglevel") == nullptr) FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"softik: inverse kinematics of three-chamber soft actuators"};
   app.set_version_flag("--version", std::string("softik ") + softik::kVersion + " (" +
                                         softik::GitRevision() + ")");
@@ -31,19 +59,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "softik: error: %s\n", e.what());
+    PrintError(e.what());
     return 2;
   } catch (const softik::Error& e) {
-    std::fprintf(stderr, "softik: error: %s\n", e.what());
+    PrintError(e.what());
     return e.exit_status();
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "softik: error: out of memory\n");
+    PrintError("out of memory");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "softik: error: %s\n", e.what());
+    PrintError(e.what());
     return 1;
   } catch (...) {
-    std::fprintf(stderr, "softik: error: unknown failure\n");
+    PrintError("unknown failure");
     return 1;
   }
   return 0;

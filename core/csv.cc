@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <set>
 
 #include "core/error.h"
@@ -31,6 +32,43 @@ void SplitLine(std::string_view line, std::vector<std::string>* fields, std::vec
   }
 }
 
+// A field's text for an error message: quoted, control characters escaped,
+// cut after 40 bytes, so that the message stays one short line.
+std::string Quote(std::string_view field) {
+  constexpr std::size_t kMax = 40;
+  std::string out = "'";
+  for (std::size_t i = 0; i < field.size() && i < kMax; ++i) {
+    const auto c = static_cast<unsigned char>(field[i]);
+    if (c < 0x20 || c == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 0xF];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (field.size() > kMax) out += "...";
+  return out + "'";
+}
+
+// Parses a whole field as a double. A value too small to represent (1e-400)
+// reads as the nearest double (0 or a subnormal); one too large (1e999) is
+// out of range. Returns false with *overflow set for the latter.
+bool ParseNumber(std::string_view v, double* value, bool* overflow) {
+  *overflow = false;
+  if (v.empty()) return false;
+  auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), *value);
+  if (ptr != v.data() + v.size()) return false;
+  if (ec == std::errc()) return true;
+  if (ec != std::errc::result_out_of_range) return false;
+  const std::string text(v);
+  *value = std::strtod(text.c_str(), nullptr);
+  if (std::isfinite(*value) && std::fabs(*value) < 1.0) return true;  // underflow
+  *overflow = true;
+  return false;
+}
+
 bool IsBlank(std::string_view line) {
   for (char c : line) {
     if (!IsSpace(c)) return false;
@@ -53,12 +91,13 @@ CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
   std::vector<std::string> fields;
   std::vector<int> cols;
   while (pos < text.size()) {
-    std::size_t nl = text.find('\n', pos);
+    // Lines end in LF, CRLF or a lone CR (old Mac exports).
+    std::size_t nl = text.find_first_of("\r\n", pos);
     if (nl == std::string_view::npos) nl = text.size();
     std::string_view line = text.substr(pos, nl - pos);
     pos = nl + 1;
+    if (nl + 1 < text.size() && text[nl] == '\r' && text[nl + 1] == '\n') ++pos;
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     std::size_t first = 0;
     while (first < line.size() && IsSpace(line[first])) ++first;
     if (first < line.size() && line[first] == '#') {
@@ -74,7 +113,7 @@ CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
       for (std::size_t i = 0; i < fields.size(); ++i) {
         if (fields[i].empty()) throw FileError(path, line_no, cols[i], "empty column name in header");
         if (!seen.insert(fields[i]).second) {
-          throw FileError(path, line_no, cols[i], "duplicate column '" + fields[i] + "'");
+          throw FileError(path, line_no, cols[i], "duplicate column " + Quote(fields[i]));
         }
       }
       t.header_ = fields;
@@ -105,7 +144,12 @@ int CsvTable::Find(std::string_view name) const {
 int CsvTable::Require(std::string_view name) const {
   const int i = Find(name);
   if (i < 0) {
-    throw FileError(path_, header_line_, 1, "missing required column '" + std::string(name) + "'");
+    std::string hint;
+    if (header_.size() == 1 && header_[0].find_first_of(";\t|") != std::string::npos) {
+      hint = " (the header is one column " + Quote(header_[0]) + "; fields are separated by ',')";
+    }
+    throw FileError(path_, header_line_, 1,
+                    "missing required column '" + std::string(name) + "'" + hint);
   }
   return i;
 }
@@ -115,13 +159,12 @@ double CsvTable::Number(const Row& row, int col) const {
   std::string_view v = s;
   if (!v.empty() && v.front() == '+') v.remove_prefix(1);
   double value = 0.0;
-  auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), value);
-  const bool parsed = !v.empty() && ec == std::errc() && ptr == v.data() + v.size();
+  bool overflow = false;
+  const bool parsed = ParseNumber(v, &value, &overflow);
   if (!parsed || !std::isfinite(value)) {
-    const std::string why = parsed || ec == std::errc::result_out_of_range ? "is not finite"
-                                                                          : "is not a number";
+    const std::string why = parsed || overflow ? "is not finite" : "is not a number";
     throw FileError(path_, row.line, row.cols[col],
-                    "column '" + header_[col] + "': '" + s + "' " + why);
+                    "column " + Quote(header_[col]) + ": " + Quote(s) + " " + why);
   }
   return value;
 }
@@ -130,7 +173,8 @@ long CsvTable::Integer(const Row& row, int col) const {
   const double v = Number(row, col);
   if (v != std::floor(v) || std::fabs(v) > 1e15) {
     throw FileError(path_, row.line, row.cols[col],
-                    "column '" + header_[col] + "': '" + row.fields[col] + "' is not an integer");
+                    "column " + Quote(header_[col]) + ": " + Quote(row.fields[col]) +
+                        " is not an integer");
   }
   return static_cast<long>(v);
 }

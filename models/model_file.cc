@@ -80,6 +80,54 @@ void LineCol(const std::string& text, std::size_t offset, int* line, int* col) {
   }
 }
 
+// Finds where `text` stops being valid JSON: the byte offset at which the
+// offending token starts (a syntax error or a number out of range, 1e999).
+class JsonErrorLocator : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) override {
+    found = true;
+    overflow = ex.id == 406;
+    if (overflow) {
+      offset = position >= last_token.size() ? position - last_token.size() : 0;
+    } else {
+      offset = position > 0 ? position - 1 : 0;
+    }
+    return false;
+  }
+  bool found = false;
+  bool overflow = false;
+  std::size_t offset = 0;
+};
+
+// Parses a model file's JSON; an input Error "path:line:col: ..." when it is
+// not JSON.
+nlohmann::json ParseModelJson(const std::string& path, const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    JsonErrorLocator where;
+    nlohmann::json::sax_parse(text, &where);
+    int line = 1, col = 1;
+    LineCol(text, where.offset, &line, &col);
+    throw FileError(path, line, col,
+                    where.overflow ? "not a valid model file (number out of range)"
+                                   : "not a valid model file (JSON syntax error)");
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<ForwardModel> LoadForwardModel(const std::string& kind, const nlohmann::json& body,
@@ -128,7 +176,8 @@ std::string FormatModel(const InverseModel& model, const Provenance& provenance)
        provenance.git_revision.empty() ? std::string(GitRevision()) : provenance.git_revision},
   };
   out["model"] = body;
-  return out.dump(1) + "\n";
+  // Paths need not be UTF-8: bytes that are not become U+FFFD.
+  return out.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void SaveModel(const std::string& path, const InverseModel& model, const Provenance& provenance) {
@@ -137,14 +186,7 @@ void SaveModel(const std::string& path, const InverseModel& model, const Provena
 
 LoadedModel LoadModel(const std::string& path) {
   const std::string text = ReadFileOrThrow(path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    int line, col;
-    LineCol(text, e.byte > 0 ? e.byte - 1 : 0, &line, &col);
-    throw FileError(path, line, col, "not a valid model file (JSON syntax error)");
-  }
+  const nlohmann::json j = ParseModelJson(path, text);
   if (!j.is_object() || j.value("format", std::string()) != "softik-model") {
     throw FileError(path, 0, 0, "not a softik model file (no \"format\": \"softik-model\")");
   }
