@@ -82,13 +82,31 @@ bool ElongationProtocol::IsValid(std::string* error) const {
 }
 
 bool GridProtocol::IsValid(std::string* error) const {
-  if (levels_kpa.empty() || levels_kpa.size() > 100) return Fail(error, "levels: need 1 to 100 levels");
+  if (levels_kpa.empty() && (level_count < 2 || level_count > 100)) {
+    return Fail(error, "level count: need 2 to 100 levels");
+  }
+  if (levels_kpa.size() > 100) return Fail(error, "levels: need 1 to 100 levels");
   for (std::size_t i = 0; i < levels_kpa.size(); ++i) {
     if (!std::isfinite(levels_kpa[i])) return Fail(error, "levels must be finite");
     if (i > 0 && levels_kpa[i] <= levels_kpa[i - 1]) return Fail(error, "levels must increase");
   }
   if (repeats < 1 || repeats > 1000) return Fail(error, "repeats must be in [1, 1000]");
   return true;
+}
+
+std::vector<double> GridProtocol::LevelsFor(const PressureLimits& limits) const {
+  return levels_kpa.empty() ? GridLevels(limits, level_count) : levels_kpa;
+}
+
+std::vector<double> GridLevels(const PressureLimits& limits, int count) {
+  if (count < 2) throw InputError("grid levels: need at least two levels");
+  std::vector<double> out;
+  for (int k = 0; k < count; ++k) {
+    // The ends exactly; the interior by interpolation.
+    out.push_back(k == count - 1 ? limits.max_kpa
+                                 : limits.min_kpa + limits.span_kpa() * k / (count - 1));
+  }
+  return out;
 }
 
 std::vector<double> ParseLevels(std::string_view text, std::string_view what) {
@@ -179,10 +197,11 @@ SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol, Colle
 SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol, CollectSink* sink) {
   std::string error;
   if (!protocol.IsValid(&error)) throw InputError("collect grid: " + error);
-  CheckWithin(rig, protocol.levels_kpa, "collect grid");
-  const std::vector<Vec3> order = SerpentineGrid(protocol.levels_kpa);
+  const std::vector<double> levels = protocol.LevelsFor(rig.limits());
+  CheckWithin(rig, levels, "collect grid");
+  const std::vector<Vec3> order = SerpentineGrid(levels);
   SampleFile out;
-  out.comments = Provenance(rig, "grid levels=" + LevelsText(protocol.levels_kpa) +
+  out.comments = Provenance(rig, "grid levels=" + LevelsText(levels) +
                                      " repeats=" + std::to_string(protocol.repeats) +
                                      " order=serpentine (p1 slowest), vented between passes");
   out.rows.reserve(order.size() * protocol.repeats);

@@ -30,12 +30,21 @@ struct ElongationProtocol {
 // serpentine order (p1 slowest, p3 fastest, each inner sweep reversing
 // direction) so that consecutive points differ by one level of one chamber and
 // the hysteresis acts in both directions; `repeats` passes over the whole grid,
-// vented between passes (the paper's "five groups").
+// vented between passes (the paper's "five groups"). Empty levels_kpa (the
+// default): level_count levels evenly spaced across the rig's limits, the
+// paper's 0, 40, ..., 200 kPa on its 0:200 limits.
 struct GridProtocol {
-  std::vector<double> levels_kpa = {0.0, 40.0, 80.0, 120.0, 160.0, 200.0};
+  std::vector<double> levels_kpa;
+  int level_count = 6;  // used when levels_kpa is empty
   int repeats = 5;
   bool IsValid(std::string* error) const;
+  // levels_kpa, or GridLevels(limits, level_count) when it is empty.
+  std::vector<double> LevelsFor(const PressureLimits& limits) const;
 };
+
+// `count` (>= 2) levels evenly spaced from limits.min_kpa to limits.max_kpa,
+// both included.
+std::vector<double> GridLevels(const PressureLimits& limits, int count = 6);
 
 // Parses "MIN:MAX:STEP" (MAX included when reached to 1e-9) or a comma list
 // "0,50,100" of kPa levels; throws an input Error naming `what` otherwise.

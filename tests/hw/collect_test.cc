@@ -128,6 +128,7 @@ TEST(CollectTest, RefusesLevelsBeyondTheRigsLimits) {
   o.limits = PressureLimits{0, 150};
   SimRig rig(RigConfig{}, o);
   GridProtocol protocol;
+  protocol.levels_kpa = {0, 40, 80, 120, 160, 200};
   EXPECT_THROW(CollectGrid(rig, protocol), Error);
   protocol.repeats = 0;
   EXPECT_THROW(CollectGrid(rig, protocol), Error);
@@ -135,6 +136,30 @@ TEST(CollectTest, RefusesLevelsBeyondTheRigsLimits) {
   e.step_kpa = 50;
   const SampleFile f = CollectElongation(rig, e);
   EXPECT_EQ(f.rows.back().pressures_kpa, Vec3::Constant(150));
+}
+
+TEST(CollectTest, DefaultGridLevelsFollowTheRigsLimits) {
+  EXPECT_EQ(GridLevels(PressureLimits{}), (std::vector<double>{0, 40, 80, 120, 160, 200}));
+  EXPECT_EQ(GridLevels(PressureLimits{20, 180}, 5), (std::vector<double>{20, 60, 100, 140, 180}));
+  EXPECT_THROW(GridLevels(PressureLimits{}, 1), Error);
+  for (const PressureLimits limits : {PressureLimits{0, 150}, PressureLimits{20, 180}, PressureLimits{0, 300}}) {
+    SimRigOptions o;
+    o.limits = limits;
+    o.ideal = true;
+    SimRig rig(RigConfig{}, o);
+    GridProtocol protocol;
+    protocol.repeats = 1;
+    protocol.level_count = 3;
+    const SampleFile f = CollectGrid(rig, protocol);
+    ASSERT_EQ(f.rows.size(), 27u) << limits.ToString();
+    double lo = 1e9, hi = -1e9;
+    for (const auto& r : f.rows) {
+      lo = std::min(lo, r.pressures_kpa.minCoeff());
+      hi = std::max(hi, r.pressures_kpa.maxCoeff());
+    }
+    EXPECT_EQ(lo, limits.min_kpa) << limits.ToString();
+    EXPECT_EQ(hi, limits.max_kpa) << limits.ToString();
+  }
 }
 
 }  // namespace
