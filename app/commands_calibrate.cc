@@ -15,9 +15,9 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/file_util.h"
-#include "hw/rig_config.h"
 #include "models/analytical_model.h"
 #include "models/model_file.h"
+#include "studies/analytical_geometry.h"
 
 namespace softik::app {
 namespace {
@@ -60,14 +60,9 @@ void RunCalibrate(const CalibrateArgs& args) {
   options.loss = ParseLoss(args.loss, "--loss");
   options.loss_scale_kpa = args.loss_scale_kpa;
   options.fit_l0 = !args.fixed_l0;
-  // Geometry and eq. (22)'s areas from the rig's configuration.
-  const RigConfig rig =
-      args.rig_config_path.empty() ? RigConfig{} : LoadRigConfig(args.rig_config_path);
-  options.geometry.d_mm = rig.geometry.chamber_offset_mm;
-  options.geometry.chamber_area_mm2 = rig.geometry.chamber_area_mm2();
-  options.geometry.projected_area_mm2 = rig.geometry.body_area_mm2();
-  options.geometry.cap_mm = args.cap_mm;
-  options.geometry.l0_mm = rig.geometry.length_at_rest_mm() - args.cap_mm;
+  // Geometry and eq. (22)'s areas from the simulated rig's configuration, the
+  // source `softik study paper` takes them from (studies/analytical_geometry.h).
+  options.geometry = ResolveAnalyticalGeometry("sim", args.rig_config_path, args.cap_mm).parameters;
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
 

@@ -31,12 +31,12 @@ struct AnalyticalParameters {
   double l0_mm = 210.0;      // chamber length at 0 kPa (the paper's l0)
   double d_mm = 10.0;        // axis to chamber centre
   double cap_mm = 0.0;       // rigid straight cap from the arc's end to the marker (0: paper)
-  // Eq. (22)'s areas, used only to derive mu0; 0 = not known (mu0 is NaN).
-  // Defaults: the nominal simulated rig (hw/rig_config.h RigGeometry at commit
-  // 513ae30), chambers of radius 4.5 mm in a body of radius 15.5 mm. `softik
-  // calibrate` takes d, A and A' from the rig configuration itself.
-  double chamber_area_mm2 = 20.25 * 3.14159265358979323846;   // A = pi 4.5^2, one chamber
-  double projected_area_mm2 = 179.5 * 3.14159265358979323846;  // A' = pi (15.5^2 - 3 4.5^2)
+  // Eq. (22)'s areas, used only to derive mu0; 0 (the default) = not known,
+  // mu0 is NaN. They describe one actuator, so they come with its geometry:
+  // `softik calibrate` and `softik study paper` take d, A and A' from the
+  // rig's configuration (studies/analytical_geometry.h).
+  double chamber_area_mm2 = 0.0;    // A, one chamber, mm^2
+  double projected_area_mm2 = 0.0;  // A', the body's net cross-section, mm^2
 
   // k, l0, d > 0 and finite, cap >= 0, areas >= 0 (both or neither > 0).
   bool IsValid(std::string* error) const;

@@ -8,10 +8,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "calibration/elongation_fit.h"
+#include "calibration/offset_fit.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/file_util.h"
@@ -25,6 +27,7 @@
 #include "models/inversion_model.h"
 #include "models/model_file.h"
 #include "solvers/train_bp.h"
+#include "studies/analytical_geometry.h"
 #include "studies/figures.h"
 #include "studies/plot.h"
 #include "studies/provenance.h"
@@ -135,7 +138,7 @@ bool PaperStudyOptions::IsValid(std::string* error) const {
     *error = "--data and --elongation go together (real rig data, no collection)";
     return false;
   }
-  if (grid_levels_kpa.size() < 2) {
+  if (!grid_levels_kpa.empty() && grid_levels_kpa.size() < 2) {
     *error = "--levels: at least two pressure levels";
     return false;
   }
@@ -236,6 +239,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   const Plotter plotter(po);
   const std::string gnuplot_version = plotter.Version();  // fails early without gnuplot
   const PressureLimits limits = options.rig.limits;
+  const std::vector<double> grid_levels =
+      options.grid_levels_kpa.empty() ? GridLevels(limits) : options.grid_levels_kpa;
 
   Staging staging(options.out_dir);
   RigOptions rig_options = options.rig;
@@ -261,7 +266,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     eo.repeats = options.elongation_repeats;
     elongation = CollectElongation(*rig, eo);
     GridProtocol go;
-    go.levels_kpa = options.grid_levels_kpa;
+    go.levels_kpa = grid_levels;
     go.repeats = options.grid_repeats;
     samples = CollectGrid(*rig, go);
     WriteSamples(staging / elongation_name, elongation);
@@ -287,26 +292,31 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   std::unique_ptr<Rig> rig = MakeRig(drive_rig_options);
   stage("data");
 
-  // 2. Calibration of the analytical model (Fig. 9).
-  // Geometry and eq. (22)'s areas from the rig's configuration, as `softik
-  // calibrate` takes them.
-  const RigConfig rig_config =
-      options.rig.config_path.empty() ? RigConfig{} : LoadRigConfig(options.rig.config_path);
+  // The paper's split, validation rows drawn from the training rows.
+  const Pairs pairs = AverageRepetitions(samples);
+  const SweepData data =
+      MakeSweepData(pairs, SplitKind::kPaper, options.validation_fraction, DeriveSeed(options.seed, 100), limits);
+
+  // 2. Calibration of the analytical model (Fig. 9): k and l0 from the
+  // elongation run; d and eq. (22)'s areas from where `softik calibrate`
+  // takes them (studies/analytical_geometry.h): the simulated rig's
+  // configuration, or for any other rig d fitted to the fit rows.
+  const AnalyticalGeometry geometry = ResolveAnalyticalGeometry(
+      options.fit_chamber_offset ? std::string("data") : options.rig.spec, options.rig.config_path,
+      options.cap_mm);
   CalibrationOptions co;
-  co.geometry.d_mm = rig_config.geometry.chamber_offset_mm;
-  co.geometry.chamber_area_mm2 = rig_config.geometry.chamber_area_mm2();
-  co.geometry.projected_area_mm2 = rig_config.geometry.body_area_mm2();
-  co.geometry.cap_mm = options.cap_mm;
-  co.geometry.l0_mm = rig_config.geometry.length_at_rest_mm() - options.cap_mm;
+  co.geometry = geometry.parameters;
   if (!co.IsValid(&why)) throw InputError(why);
-  const CalibrationResult cal = CalibrateElongation(elongation, co);
+  CalibrationResult cal = CalibrateElongation(elongation, co);
+  std::optional<OffsetFitResult> offset_fit;
+  if (geometry.fit_d) {
+    offset_fit = FitChamberOffset(data.fit.pressures_kpa, data.fit.tips_mm, cal.parameters);
+    cal.parameters.d_mm = offset_fit->d_mm;
+  }
   const AnalyticalInverseModel analytical(cal.parameters, limits);
   stage("calibration");
 
   // 3. Sweeps and the choice, on validation rows (Figs. 5, 6).
-  const Pairs pairs = AverageRepetitions(samples);
-  const SweepData data =
-      MakeSweepData(pairs, SplitKind::kPaper, options.validation_fraction, DeriveSeed(options.seed, 100), limits);
   const TrainCallback train = MakeBpTrainCallback(options.training, limits);
   const auto hidden_specs = HiddenSweepSpecs(options.hidden, DeriveSeed(options.seed, 101));
   const std::vector<SweepRunResult> hidden_runs =
@@ -557,10 +567,18 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   {
     ReportSection s;
     s.title = "The figure-8 and the drives (Figs. 10, 11)";
-    s.Paragraph("A lemniscate of Gerono in the xy projection, x = " + FormatDouble(options.figure8.centre_x_mm) +
-                " + " + FormatDouble(options.figure8.half_width_x_mm) + " sin t, y = " +
-                FormatDouble(options.figure8.centre_y_mm) + " + " + FormatDouble(options.figure8.half_width_y_mm) +
-                " sin 2t mm, " + std::to_string(figure8.targets_mm.size()) + " waypoints from t = 0 to 2 pi "
+    s.Paragraph("A lemniscate of Gerono in the xy projection, x = " + Fixed(figure8.centre_x_mm, 2) +
+                " + " + Fixed(figure8.half_width_x_mm, 2) + " sin t, y = " +
+                Fixed(figure8.centre_y_mm, 2) + " + " + Fixed(figure8.half_width_y_mm, 2) +
+                " sin 2t mm" +
+                (figure8.sized_from_workspace
+                     ? " (sized to the workspace: " + FormatDouble(100.0 * options.figure8.workspace_fill) +
+                           " % of the largest such figure-8, x half width " +
+                           Fixed(figure8.workspace_half_width_mm, 2) +
+                           " mm, that stays inside the safe band at the mean pressure; centred on the tip at "
+                           "equal pressures)"
+                     : std::string()) +
+                ", " + std::to_string(figure8.targets_mm.size()) + " waypoints from t = 0 to 2 pi "
                 "(the first and last coincide); z follows the workspace: the tip z of the pressures with mean " +
                 FormatDouble(figure8.mean_pressure_kpa) + " kPa that reach each (x, y). Every waypoint "
                 "was checked reachable within the limits " + limits.ToString() + " kPa on " + oracle_name +
@@ -634,9 +652,23 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     s.Paragraph("Eqs. (19)-(21) fitted to the elongation run (" + std::to_string(cal.n) + " rows) with Ceres, " +
                 ToString(co.loss) + " loss: k = " + Fixed(cal.parameters.k_per_mpa, 4) + " +- " +
                 Fixed(cal.k_stderr_per_mpa, 4) + " MPa^-1, l0 = " + Fixed(cal.parameters.l0_mm, 3) + " +- " +
-                Fixed(cal.l0_stderr_mm, 3) + " mm, mu0 = " + Fixed(cal.mu0_mpa, 4) + " +- " +
-                Fixed(cal.mu0_stderr_mpa, 4) + " MPa (eq. 22); RMS residual " + Fixed(cal.rms_residual_kpa, 3) +
+                Fixed(cal.l0_stderr_mm, 3) + " mm, " +
+                (std::isfinite(cal.mu0_mpa)
+                     ? "mu0 = " + Fixed(cal.mu0_mpa, 4) + " +- " + Fixed(cal.mu0_stderr_mpa, 4) + " MPa (eq. 22)"
+                     : std::string("mu0 not derived (eq. 22 needs the chamber areas, unknown for this rig)")) +
+                "; RMS residual " + Fixed(cal.rms_residual_kpa, 3) +
                 " kPa. The paper's fit on its actuator: k = 2.128 MPa^-1, mu0 = 1.197 MPa.");
+    s.Paragraph("Geometry: chamber offset d = " + Fixed(cal.parameters.d_mm, 3) + " mm" +
+                (offset_fit ? " (fitted to the " + std::to_string(offset_fit->n) +
+                                  " fit rows' tips: RMS tip error " + Fixed(offset_fit->rms_tip_error_mm, 3) +
+                                  " mm" + (offset_fit->at_bound ? ", at the search bound: not identified" : "") +
+                                  ")"
+                            : std::string()) +
+                (std::isfinite(cal.mu0_mpa) ? ", areas A = " + Fixed(cal.parameters.chamber_area_mm2, 2) +
+                                                  " mm^2 and A' = " + Fixed(cal.parameters.projected_area_mm2, 2) +
+                                                  " mm^2"
+                                            : std::string()) +
+                ", rigid cap " + Fixed(cal.parameters.cap_mm, 1) + " mm; from " + geometry.source + ".");
     s.Figure("fig9");
     report.sections.push_back(s);
   }
@@ -678,7 +710,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     o["rig_config"] = options.rig.config_path;
     o["limits_kpa"] = limits.ToString();
     o["seed"] = options.seed;
-    o["grid_levels_kpa"] = options.grid_levels_kpa;
+    o["grid_levels_kpa"] = grid_levels;
     o["grid_repeats"] = options.grid_repeats;
     o["elongation_repeats"] = options.elongation_repeats;
     o["hidden"] = {{"from", options.hidden.from}, {"to", options.hidden.to}, {"repeats", options.hidden.repeats},
@@ -687,10 +719,12 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     o["training"] = ojson::parse(options.training.ToJsonString());
     o["validation_fraction"] = options.validation_fraction;
     o["analytical_cap_mm"] = options.cap_mm;
+    o["fit_chamber_offset"] = options.fit_chamber_offset;
     o["figure8"] = {{"waypoints", options.figure8.waypoints},
-                    {"half_width_x_mm", options.figure8.half_width_x_mm},
-                    {"half_width_y_mm", options.figure8.half_width_y_mm},
-                    {"centre_mm", {options.figure8.centre_x_mm, options.figure8.centre_y_mm}},
+                    {"half_width_x_mm", Num(options.figure8.half_width_x_mm)},
+                    {"half_width_y_mm", Num(options.figure8.half_width_y_mm)},
+                    {"centre_mm", {Num(options.figure8.centre_x_mm), Num(options.figure8.centre_y_mm)}},
+                    {"workspace_fill", options.figure8.workspace_fill},
                     {"mean_pressure_kpa", Num(options.figure8.mean_pressure_kpa)},
                     {"margin_pct", options.figure8.margin_pct}};
     o["measurements_per_waypoint"] = options.drive.measurements_per_waypoint;
@@ -713,12 +747,22 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   j["calibration"] = {{"k_per_mpa", cal.parameters.k_per_mpa}, {"k_stderr", Num(cal.k_stderr_per_mpa)},
                       {"l0_mm", cal.parameters.l0_mm}, {"l0_stderr", Num(cal.l0_stderr_mm)},
                       {"mu0_mpa", Num(cal.mu0_mpa)}, {"mu0_stderr", Num(cal.mu0_stderr_mpa)},
-                      {"rms_residual_kpa", Num(cal.rms_residual_kpa)}, {"n", cal.n}};
+                      {"rms_residual_kpa", Num(cal.rms_residual_kpa)}, {"n", cal.n},
+                      {"d_mm", cal.parameters.d_mm}, {"cap_mm", cal.parameters.cap_mm},
+                      {"chamber_area_mm2", cal.parameters.chamber_area_mm2},
+                      {"projected_area_mm2", cal.parameters.projected_area_mm2},
+                      {"geometry_source", geometry.source},
+                      {"d_fitted", offset_fit.has_value()},
+                      {"d_fit_rms_tip_error_mm", offset_fit ? Num(offset_fit->rms_tip_error_mm) : ojson()}};
   j["split"] = {{"pairs", pairs.size()}, {"fit", data.fit.size()}, {"validation", data.validation.size()},
                 {"test", data.test.size()}};
   j["sweep_hidden"] = {{"runs", hidden_runs.size()}, {"best", hidden_best}};
   j["sweep_lr"] = {{"runs", lr_runs.size()}, {"best", lr_best}};
   j["figure8"] = {{"waypoints", figure8.targets_mm.size()}, {"max_reach_residual_mm", figure8.max_residual_mm},
+                  {"half_width_x_mm", figure8.half_width_x_mm}, {"half_width_y_mm", figure8.half_width_y_mm},
+                  {"centre_mm", {figure8.centre_x_mm, figure8.centre_y_mm}},
+                  {"sized_from_workspace", figure8.sized_from_workspace},
+                  {"workspace_half_width_mm", Num(figure8.workspace_half_width_mm)},
                   {"min_pressure_kpa", figure8.min_pressure_kpa.minCoeff()},
                   {"max_pressure_kpa", figure8.max_pressure_kpa.maxCoeff()}, {"checked_on", oracle_name}};
   j["table1"] = ojson::array();

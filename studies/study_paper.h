@@ -43,7 +43,9 @@ struct PaperStudyOptions {
   std::uint64_t seed = 1;           // --seed: every random choice
   int threads = 0;                  // --threads: never changes a result
   // Collection (when no --data).
-  std::vector<double> grid_levels_kpa = {0, 40, 80, 120, 160, 200};
+  // --levels; empty: six levels evenly spaced across the limits (the paper's
+  // 0, 40, ..., 200 kPa on 0:200).
+  std::vector<double> grid_levels_kpa;
   int grid_repeats = 5;
   int elongation_repeats = 5;
   // Model selection.
@@ -54,6 +56,10 @@ struct PaperStudyOptions {
   // The analytical model's rigid tip cap, mm: 0 is the paper's model (arc to
   // the marker), as `softik calibrate`'s default; the rig's cap is 20 mm.
   double cap_mm = 0.0;
+  // Fit the analytical model's chamber offset d to the grid's fit rows even
+  // on the simulated rig (other rigs always fit it: their geometry is not
+  // known; studies/analytical_geometry.h).
+  bool fit_chamber_offset = false;
   Figure8Options figure8;
   DriveOptions drive;
   BeyondOptions beyond;             // issue 8: closed loop, bp-hysteresis, ensemble, global init

@@ -331,11 +331,13 @@ TEST(AnalyticalParameters, Validation) {
   p.l0_mm = NAN;
   EXPECT_FALSE(p.IsValid(&why));
   p = {};
-  p.chamber_area_mm2 = 0;
-  EXPECT_FALSE(p.IsValid(&why));  // one area without the other
-  p.projected_area_mm2 = 0;
   EXPECT_TRUE(p.IsValid(&why));
-  EXPECT_TRUE(std::isnan(p.mu0_mpa()));
+  EXPECT_TRUE(std::isnan(p.mu0_mpa()));  // areas unknown by default: no rig's values assumed
+  p.chamber_area_mm2 = 60;
+  EXPECT_FALSE(p.IsValid(&why));  // one area without the other
+  p.projected_area_mm2 = 500;
+  EXPECT_TRUE(p.IsValid(&why));
+  EXPECT_NEAR(p.mu0_mpa(), 60.0 / (p.k_per_mpa * 500.0), 1e-12);
   EXPECT_THROW(AnalyticalInverseModel(AnalyticalParameters{0, 1, 1}, PressureLimits{}), Error);
 }
 

@@ -1,0 +1,39 @@
+// Where the analytical model's fixed constants come from, one source for
+// `softik calibrate` and `softik study paper`: a simulated rig's
+// configuration (RigConfig: the defaults or --rig-config) gives the chamber
+// offset d, eq. (22)'s areas A and A' and the rest length; for any other rig
+// (exec:, serial:) nothing softik knows describes the actuator, so d is
+// fitted to the grid data (calibration/offset_fit.h) and the areas are
+// unknown (mu0 is not derived).
+//
+//   AnalyticalGeometry g = ResolveAnalyticalGeometry("sim", "rig.json", 0.0);
+//   CalibrationOptions co;  co.geometry = g.parameters;
+#pragma once
+
+#include <string>
+
+#include "hw/rig_config.h"
+#include "models/analytical_model.h"
+
+namespace softik {
+
+struct AnalyticalGeometry {
+  // d, cap, A, A' and l0 (the calibration's start value when it fits l0);
+  // with fit_d, d_mm is a placeholder until FitChamberOffset replaces it.
+  AnalyticalParameters parameters;
+  bool fit_d = false;
+  std::string source;  // for reports: where d and the areas come from
+};
+
+// d, A = pi r^2, A' (body disc minus three chambers) and l0 = the rest length
+// minus cap_mm, from the simulated rig's geometry; cap_mm as given.
+AnalyticalParameters GeometryFromRigConfig(const RigConfig& config, double cap_mm);
+
+// rig_spec "sim": GeometryFromRigConfig of the configuration at config_path
+// (the defaults when empty; LoadRigConfig's errors pass on). Any other rig:
+// fit_d, areas 0 (unknown), cap_mm as given; config_path, which such a rig
+// reads itself, is not parsed.
+AnalyticalGeometry ResolveAnalyticalGeometry(const std::string& rig_spec, const std::string& config_path,
+                                             double cap_mm);
+
+}  // namespace softik

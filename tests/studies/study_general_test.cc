@@ -1,0 +1,137 @@
+// `softik study paper` on rigs other than the default simulated one: other
+// actuators through --rig-config, other --limits, a different simulator
+// through --rig exec:, other seeds. Each study is small (a second or so);
+// what is checked is that nothing assumes the default rig: the grid follows
+// the limits, the figure-8 follows the workspace, the analytical model's
+// geometry follows the rig, the report names the rig.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/csv.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "hw/rig_config.h"
+#include "studies/analytical_geometry.h"
+#include "test_util.h"
+
+namespace softik {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using softik::testing::ReadText;
+using softik::testing::RunSoftik;
+using softik::testing::ScratchDir;
+using softik::testing::WriteText;
+
+const char* kSmall =
+    "--quick --repeats 2 --from 12 --to 13 --lrs 0.01,0.1 --epochs 80 --waypoints 11 "
+    "--grid-repeats 1 --no-pointer";
+
+std::string Adapter() { return std::string(SOFTIK_SOURCE_DIR) + "/hw/examples/rig_adapter.py"; }
+
+json Metrics(const ScratchDir& dir, const std::string& study) {
+  return json::parse(ReadText(dir / (study + "/metrics.json")));
+}
+
+// Table 1's column `col` for `model`.
+double Table1(const ScratchDir& dir, const std::string& study, const std::string& model, int col = 1) {
+  const CsvTable t = CsvTable::Parse("table1.csv", ReadText(dir / (study + "/table1.csv")));
+  for (const auto& r : t.rows()) {
+    if (r.fields[0] == model) return t.Number(r, col);
+  }
+  ADD_FAILURE() << "no " << model << " in " << study << "/table1.csv";
+  return NAN;
+}
+
+TEST(StudyGeneral, GridLevelsAndCommandsFollowTheLimits) {
+  ScratchDir dir;
+  const auto r = RunSoftik(std::string("study paper --out s --limits 20:150 --seed 3 ") + kSmall, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const SampleFile samples = ReadSamples(dir / "s/data/samples.csv");
+  std::set<double> levels;
+  for (const auto& row : samples.rows) levels.insert(row.pressures_kpa[0]);
+  EXPECT_EQ(levels, (std::set<double>{20, 46, 72, 98, 124, 150}));
+  for (const char* model : {"bp", "analytical", "inversion-bp", "inversion-analytical"}) {
+    const CsvTable run = CsvTable::Parse("run", ReadText(dir / (std::string("s/runs/") + model + ".csv")));
+    for (const auto& row : run.rows()) {
+      for (int c = 3; c < 6; ++c) {
+        EXPECT_GE(run.Number(row, c), 20.0) << model;
+        EXPECT_LE(run.Number(row, c), 150.0) << model;
+      }
+    }
+  }
+  EXPECT_EQ(Metrics(dir, "s")["options"]["limits_kpa"], "20:150");
+}
+
+TEST(StudyGeneral, SimGeometryComesFromTheRigConfigAsInCalibrate) {
+  ScratchDir dir;
+  // Other chambers and body: d, A and A' differ from the default rig's.
+  WriteText(dir / "rig.json",
+            R"({"geometry": {"chamber_offset_mm": 11.5, "chamber_radius_mm": 3.5, "body_radius_mm": 17}})");
+  const auto r = RunSoftik(std::string("study paper --out s --rig-config rig.json --seed 4 ") + kSmall, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json cal = Metrics(dir, "s")["calibration"];
+  const RigConfig config = LoadRigConfig(dir / "rig.json");
+  EXPECT_DOUBLE_EQ(cal["d_mm"].get<double>(), 11.5);
+  EXPECT_DOUBLE_EQ(cal["chamber_area_mm2"].get<double>(), config.geometry.chamber_area_mm2());
+  EXPECT_DOUBLE_EQ(cal["projected_area_mm2"].get<double>(), config.geometry.body_area_mm2());
+  EXPECT_NEAR(cal["mu0_mpa"].get<double>(),
+              config.geometry.chamber_area_mm2() / (cal["k_per_mpa"].get<double>() * config.geometry.body_area_mm2()),
+              1e-9);
+  // `softik calibrate` on the same run with the same configuration: the same model.
+  const auto c = RunSoftik("calibrate --data s/data/elongation.csv --out a.json --rig-config rig.json --json",
+                           dir.path());
+  ASSERT_EQ(c.status, 0) << c.err;
+  const json j = json::parse(c.out);
+  for (const char* key : {"d_mm", "chamber_area_mm2", "projected_area_mm2", "k_per_mpa", "l0_mm", "mu0_mpa"}) {
+    EXPECT_DOUBLE_EQ(j[key].get<double>(), cal[key].get<double>()) << key;
+  }
+  const json model = json::parse(ReadText(dir / "s/models/analytical.json"));
+  EXPECT_NE(model.dump().find("\"d_mm\":11.5"), std::string::npos) << model.dump();
+  EXPECT_NE(ReadText(dir / "s/report.md").find("rig.json"), std::string::npos);
+}
+
+TEST(StudyGeneral, ResolvesGeometryBySimOrOtherRig) {
+  ScratchDir dir;
+  WriteText(dir / "adapter.json", R"({"d_mm": 15})");  // an exec rig's own format
+  const AnalyticalGeometry exec = ResolveAnalyticalGeometry("exec:sim.py", dir / "adapter.json", 0.0);
+  EXPECT_TRUE(exec.fit_d);
+  EXPECT_TRUE(std::isnan(exec.parameters.mu0_mpa()));  // areas unknown
+  const AnalyticalGeometry sim = ResolveAnalyticalGeometry("sim", "", 20.0);
+  EXPECT_FALSE(sim.fit_d);
+  EXPECT_EQ(sim.parameters.d_mm, RigConfig{}.geometry.chamber_offset_mm);
+  EXPECT_EQ(sim.parameters.l0_mm, RigConfig{}.geometry.length_at_rest_mm() - 20.0);
+  EXPECT_GT(sim.parameters.mu0_mpa(), 0.0);
+  EXPECT_THROW(ResolveAnalyticalGeometry("sim", dir / "adapter.json", 0.0), Error);  // not a RigConfig
+}
+
+// The example adapter is a constant-curvature simulator with its own d: the
+// analytical model must find that d in the data, not take the default rig's.
+TEST(StudyGeneral, ExecRigAnalyticalModelFitsTheSimulatorsGeometry) {
+  ScratchDir dir;
+  WriteText(dir / "adapter.json", R"({"d_mm": 15, "noise_mm": 0.1})");
+  const auto r = RunSoftik("study paper --out s --seed 6 --rig-config adapter.json --rig exec:\"python3 " +
+                               Adapter() + "\" " + kSmall,
+                           dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json cal = Metrics(dir, "s")["calibration"];
+  EXPECT_TRUE(cal["d_fitted"].get<bool>());
+  EXPECT_NEAR(cal["d_mm"].get<double>(), 15.0, 0.3);
+  EXPECT_TRUE(cal["mu0_mpa"].is_null());
+  // The simulator is the analytical model itself: it drives within the noise.
+  EXPECT_LT(Table1(dir, "s", "analytical"), 1.0);
+  const std::string md = ReadText(dir / "s/report.md");
+  EXPECT_NE(md.find("mu0 not derived"), std::string::npos);
+  EXPECT_NE(md.find("exec:python3"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace softik
