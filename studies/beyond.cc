@@ -103,7 +103,8 @@ SampleFile CollectExcitation(Rig& rig, int steps, std::uint64_t seed, double mar
   Vec3 p = Vec3::Constant(std::clamp(limits.safe_kpa(), lo, hi));
   for (int n = 0; n < steps; ++n) {
     for (int i = 0; i < 3; ++i) {
-      const double size = std::exp(uniform() * std::log(40.0));  // 1 .. 40 kPa
+      // 0.5 .. 20 % of the span, log-uniform.
+      const double size = 0.005 * limits.span_kpa() * std::exp(uniform() * std::log(40.0));
       double next = p[i] + (uniform() < 0.5 ? -size : size);
       if (next > hi || next < lo) next = p[i] - (next - p[i]);  // reflect at the band
       p[i] = std::clamp(next, lo, hi);

@@ -8,8 +8,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -131,6 +134,87 @@ TEST(StudyGeneral, ExecRigAnalyticalModelFitsTheSimulatorsGeometry) {
   const std::string md = ReadText(dir / "s/report.md");
   EXPECT_NE(md.find("mu0 not derived"), std::string::npos);
   EXPECT_NE(md.find("exec:python3"), std::string::npos);
+}
+
+// Other actuators through --rig-config: each study runs, its figure-8 is
+// sized to that actuator's workspace (a short body bends its tip through a
+// smaller region than a long one), stays inside the pressure band, and the
+// report names the configuration.
+TEST(StudyGeneral, OtherActuatorsGetTheirOwnWorkspace) {
+  ScratchDir dir;
+  const std::vector<std::pair<std::string, std::string>> rigs = {
+      {"short", R"({"geometry": {"body_length_mm": 100}})"},  // 120 mm with the cap
+      {"long", R"({"geometry": {"body_length_mm": 280}, "material": {"gravity_m_s2": 0}})"},
+      {"heavy", R"({"material": {"gravity_m_s2": 30, "yeoh_c1_mpa": 0.09},
+                   "pressure": {"play_widths_kpa": [4, 8, 12], "sensor_noise_kpa": 1.0, "ripple_kpa": 4},
+                   "camera": {"noise_mm": 1.0}})"},
+  };
+  std::map<std::string, double> half_width;
+  for (const auto& [name, config] : rigs) {
+    WriteText(dir / (name + ".json"), config);
+    const auto r = RunSoftik("study paper --out " + name + " --rig-config " + name + ".json --seed 8 " + kSmall,
+                             dir.path());
+    ASSERT_EQ(r.status, 0) << name << ": " << r.err;
+    const json m = Metrics(dir, name);
+    const json f8 = m["figure8"];
+    EXPECT_TRUE(f8["sized_from_workspace"].get<bool>()) << name;
+    half_width[name] = f8["half_width_x_mm"].get<double>();
+    EXPECT_GE(f8["min_pressure_kpa"].get<double>(), 20.0 - 1e-9) << name;
+    EXPECT_LE(f8["max_pressure_kpa"].get<double>(), 180.0 + 1e-9) << name;
+    const double length = m["length_at_rest_mm"].get<double>();
+    // The targets are where the rig's tip can go: z about the actuator's length.
+    for (const Target& t : ReadTargets(dir / (name + "/data/figure8.csv"))) {
+      EXPECT_GT(t.tip_mm[2], 0.5 * length) << name;
+      EXPECT_LT(t.tip_mm[2], 1.3 * length) << name;
+    }
+    // Every model drives the path to within a fifth of the actuator's length.
+    for (const char* model : {"bp", "analytical", "inversion-bp", "inversion-analytical"}) {
+      EXPECT_LT(Table1(dir, name, model, 4), 20.0) << name << " " << model;
+    }
+    const std::string md = ReadText(dir / (name + "/report.md"));
+    EXPECT_NE(md.find("config=" + name + ".json"), std::string::npos) << name;
+    EXPECT_NE(md.find(Sha256OfFile(dir / (name + ".json"))), std::string::npos) << name;
+  }
+  EXPECT_LT(half_width["short"], 0.6 * half_width["long"]);
+}
+
+// The example adapter as it comes (its own d, no configuration) through the
+// whole study, and a second seed: nothing rests on one lucky seed.
+TEST(StudyGeneral, ExecAdapterStudyEndToEndOnTwoSeeds) {
+  ScratchDir dir;
+  for (const int seed : {2, 9}) {
+    const std::string out = "s" + std::to_string(seed);
+    const auto r = RunSoftik("study paper --out " + out + " --seed " + std::to_string(seed) +
+                                 " --rig exec:\"python3 " + Adapter() + " --noise-mm 0.2\" " + kSmall,
+                             dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json m = Metrics(dir, out);
+    EXPECT_NEAR(m["calibration"]["d_mm"].get<double>(), 20.0, 0.5);  // the adapter's D
+    EXPECT_EQ(m["figure8"]["checked_on"], "the calibrated analytical forward model");
+    // The simulator is the analytical model: within its noise; the others
+    // (short trainings here) within a sixth of the length.
+    EXPECT_LT(Table1(dir, out, "analytical", 4), 0.5) << seed;
+    EXPECT_LT(Table1(dir, out, "inversion-analytical", 4), 0.5) << seed;
+    for (const char* model : {"bp", "inversion-bp"}) {
+      EXPECT_LT(Table1(dir, out, model, 4), 15.0) << seed << " " << model;
+    }
+    EXPECT_TRUE(fs::exists(dir / (out + "/best.json")));
+  }
+}
+
+// The default simulated rig on other seeds: the paper's finding (the BP
+// network ahead of the analytical model, whose constant-curvature assumption
+// the rod breaks) holds on each, not on one seed only.
+TEST(StudyGeneral, DefaultRigOnOtherSeeds) {
+  ScratchDir dir;
+  for (const int seed : {21, 22}) {
+    const std::string out = "s" + std::to_string(seed);
+    const auto r = RunSoftik("study paper --out " + out + " --seed " + std::to_string(seed) + " " + kSmall,
+                             dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(Metrics(dir, out)["bp_ahead_of_analytical"].get<bool>()) << seed;
+    EXPECT_LT(Table1(dir, out, "bp"), Table1(dir, out, "analytical")) << seed;
+  }
 }
 
 }  // namespace
