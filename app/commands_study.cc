@@ -364,6 +364,9 @@ void RegisterStudy(CLI::App& app) {
       ->capture_default_str();
   paper->add_option("--cap-mm", o.cap_mm, "analytical model's rigid tip cap, mm (0: the paper's model)")
       ->capture_default_str();
+  paper->add_flag("--fit-d", o.fit_chamber_offset,
+                  "fit the analytical model's chamber offset d to the grid data even on --rig sim (other "
+                  "rigs always do: their geometry is not known)");
   paper->add_option("--gd-mode", o.training.gd_mode, "gradient descent: online | batch")->capture_default_str();
   paper->add_option("--gnuplot", o.gnuplot, "gnuplot executable")->capture_default_str();
   paper->add_flag("--no-pointer", a->no_pointer,

@@ -13,13 +13,15 @@ AnalyticalParameters GeometryFromRigConfig(const RigConfig& config, double cap_m
 }
 
 AnalyticalGeometry ResolveAnalyticalGeometry(const std::string& rig_spec, const std::string& config_path,
-                                             double cap_mm) {
+                                             double cap_mm, bool fit_d) {
   AnalyticalGeometry g;
   if (rig_spec == "sim") {
     const RigConfig config = config_path.empty() ? RigConfig{} : LoadRigConfig(config_path);
     g.parameters = GeometryFromRigConfig(config, cap_mm);
-    g.source = config_path.empty() ? "the simulated rig's default configuration"
-                                   : "the simulated rig's configuration " + config_path;
+    g.fit_d = fit_d;
+    g.source = (config_path.empty() ? std::string("the simulated rig's default configuration")
+                                    : "the simulated rig's configuration " + config_path) +
+               (fit_d ? " (areas; d fitted to the grid data, --fit-d)" : "");
     return g;
   }
   g.parameters.cap_mm = cap_mm;

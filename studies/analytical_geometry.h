@@ -30,10 +30,10 @@ struct AnalyticalGeometry {
 AnalyticalParameters GeometryFromRigConfig(const RigConfig& config, double cap_mm);
 
 // rig_spec "sim": GeometryFromRigConfig of the configuration at config_path
-// (the defaults when empty; LoadRigConfig's errors pass on). Any other rig:
-// fit_d, areas 0 (unknown), cap_mm as given; config_path, which such a rig
-// reads itself, is not parsed.
+// (the defaults when empty; LoadRigConfig's errors pass on), with fit_d as
+// asked (`study paper --fit-d`). Any other rig: fit_d, areas 0 (unknown),
+// cap_mm as given; config_path, which such a rig reads itself, is not parsed.
 AnalyticalGeometry ResolveAnalyticalGeometry(const std::string& rig_spec, const std::string& config_path,
-                                             double cap_mm);
+                                             double cap_mm, bool fit_d = false);
 
 }  // namespace softik

@@ -301,9 +301,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   // elongation run; d and eq. (22)'s areas from where `softik calibrate`
   // takes them (studies/analytical_geometry.h): the simulated rig's
   // configuration, or for any other rig d fitted to the fit rows.
-  const AnalyticalGeometry geometry = ResolveAnalyticalGeometry(
-      options.fit_chamber_offset ? std::string("data") : options.rig.spec, options.rig.config_path,
-      options.cap_mm);
+  const AnalyticalGeometry geometry = ResolveAnalyticalGeometry(options.rig.spec, options.rig.config_path,
+                                                                options.cap_mm, options.fit_chamber_offset);
   CalibrationOptions co;
   co.geometry = geometry.parameters;
   if (!co.IsValid(&why)) throw InputError(why);

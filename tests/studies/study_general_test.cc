@@ -217,5 +217,19 @@ TEST(StudyGeneral, DefaultRigOnOtherSeeds) {
   }
 }
 
+// --fit-d on the simulated rig: d from the grid data, the areas (and so mu0)
+// still from the configuration.
+TEST(StudyGeneral, FitDOnTheSimulatedRigKeepsTheConfiguredAreas) {
+  ScratchDir dir;
+  const auto r = RunSoftik(std::string("study paper --out s --fit-d --seed 5 ") + kSmall, dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json cal = Metrics(dir, "s")["calibration"];
+  EXPECT_TRUE(cal["d_fitted"].get<bool>());
+  EXPECT_TRUE(cal["mu0_mpa"].is_number());
+  EXPECT_DOUBLE_EQ(cal["chamber_area_mm2"].get<double>(), RigConfig{}.geometry.chamber_area_mm2());
+  EXPECT_NE(cal["d_mm"].get<double>(), RigConfig{}.geometry.chamber_offset_mm);
+  EXPECT_TRUE(Metrics(dir, "s")["options"]["fit_chamber_offset"].get<bool>());
+}
+
 }  // namespace
 }  // namespace softik
