@@ -6,7 +6,9 @@
 namespace softik::app {
 
 void AddSeedOption(CLI::App* cmd, std::uint64_t* seed) {
-  cmd->add_option("--seed", *seed, "seed of every random choice (reproducible)")->capture_default_str();
+  cmd->add_option("--seed", *seed, "seed of every random choice (reproducible)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
 }
 
 void AddThreadsOption(CLI::App* cmd, int* threads) {
