@@ -264,6 +264,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     std::unique_ptr<Rig> rig = MakeRig(rig_options);
     ElongationProtocol eo;
     eo.repeats = options.elongation_repeats;
+    // Eleven levels across the limits, as the paper's 0..200 kPa step 20.
+    eo.step_kpa = limits.span_kpa() / 10.0;
     elongation = CollectElongation(*rig, eo);
     GridProtocol go;
     go.levels_kpa = grid_levels;

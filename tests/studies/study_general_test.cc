@@ -62,6 +62,12 @@ TEST(StudyGeneral, GridLevelsAndCommandsFollowTheLimits) {
   std::set<double> levels;
   for (const auto& row : samples.rows) levels.insert(row.pressures_kpa[0]);
   EXPECT_EQ(levels, (std::set<double>{20, 46, 72, 98, 124, 150}));
+  // The elongation run: eleven levels across the limits, as the paper's 0..200 step 20.
+  std::set<double> elongation;
+  for (const auto& row : ReadElongation(dir / "s/data/elongation.csv").rows) elongation.insert(row.pressures_kpa[0]);
+  ASSERT_EQ(elongation.size(), 11u);
+  EXPECT_EQ(*elongation.begin(), 20.0);
+  EXPECT_EQ(*elongation.rbegin(), 150.0);
   for (const char* model : {"bp", "analytical", "inversion-bp", "inversion-analytical"}) {
     const CsvTable run = CsvTable::Parse("run", ReadText(dir / (std::string("s/runs/") + model + ".csv")));
     for (const auto& row : run.rows()) {
