@@ -1,5 +1,6 @@
 #include "core/file_util.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -28,33 +29,67 @@ std::string ReadFileOrThrow(const std::string& path) {
   return ss.str();
 }
 
+namespace {
+
+// Writes all of `contents` to `fd`; false with errno set on failure.
+bool WriteAll(int fd, std::string_view contents) {
+  const char* p = contents.data();
+  std::size_t left = contents.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// The file a write to `path` replaces: `path` itself, or the file a symbolic
+// link (a chain of them) points to, so that the link stays a link.
+std::filesystem::path ReplacedFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  std::error_code ec;
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {
+    const fs::path link = fs::read_symlink(target, ec);
+    if (ec) break;
+    target = link.is_absolute() ? link : target.parent_path() / link;
+  }
+  return target;
+}
+
+}  // namespace
+
 void WriteFileAtomic(const std::string& path, std::string_view contents) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
+  // A device, FIFO or socket (/dev/null, /dev/stdout, a pipe) is written in
+  // place: renaming over it would replace it with a plain file.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) throw RuntimeError(path + ": cannot write: " + std::strerror(errno));
+    const bool ok = WriteAll(fd, contents);
+    const int saved = errno;
+    ::close(fd);
+    if (!ok) throw RuntimeError(path + ": cannot write: " + std::strerror(saved));
+    return;
+  }
+  const fs::path target = ReplacedFile(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::string tmpl = (dir / ("." + target.filename().string() + ".tmpXXXXXX")).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) {
     throw RuntimeError(path + ": cannot create a temporary file: " + std::strerror(errno));
   }
-  const char* p = contents.data();
-  std::size_t left = contents.size();
-  bool ok = true;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      ok = false;
-      break;
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  bool ok = WriteAll(fd, contents);
   const int saved = errno;
   ok = ok && ::fsync(fd) == 0;
   ::fchmod(fd, 0644);
   ok = (::close(fd) == 0) && ok;
-  if (!ok || std::rename(tmpl.c_str(), path.c_str()) != 0) {
+  if (!ok || std::rename(tmpl.c_str(), target.c_str()) != 0) {
     const int err = ok ? errno : saved;
     ::unlink(tmpl.c_str());
     throw RuntimeError(path + ": cannot write: " + std::strerror(err));

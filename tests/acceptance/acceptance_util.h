@@ -103,10 +103,11 @@ inline nlohmann::json ParseJson(const std::string& text) {
 inline int CountLines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 // A successful run stays quiet on stderr (not a terminal: no progress).
-#define EXPECT_RUN_OK(r)                                   \
-  do {                                                     \
-    EXPECT_EQ((r).status, 0) << (r).err;                   \
-    EXPECT_EQ((r).err, "") << "stderr of a successful run"; \
+#define EXPECT_RUN_OK(run)                                       \
+  do {                                                           \
+    const ::softik::testing::RunResult& run_result = (run);      \
+    EXPECT_EQ(run_result.status, 0) << run_result.err;           \
+    EXPECT_EQ(run_result.err, "") << "stderr of a successful run"; \
   } while (0)
 
 // CLI.md: exit `status`, one line on stderr starting "softik: error: " and

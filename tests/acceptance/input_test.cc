@@ -4,6 +4,7 @@
 // file:line:col; failures leave no output and no temporary behind.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -230,6 +231,31 @@ TEST(AcceptanceInput, UnwritableOutputsFailWholeOrNotAtAll) {
   ExpectError(RunSoftik("predict --model an.json --targets t.csv --out out_dir", dir.path()), 1, "out_dir",
               "output is a directory");
   EXPECT_EQ(Listing(dir.path()), before);
+
+  // An output through a symbolic link replaces the file it points to, and
+  // the link stays; a FIFO (like /dev/null or /dev/stdout) is written into,
+  // not replaced by a plain file.
+  std::filesystem::create_directory(dir.path() / "real");
+  WriteText(dir / "real/p.csv", "old\n");
+  std::filesystem::create_symlink("real/p.csv", dir.path() / "link.csv");
+  EXPECT_RUN_OK(RunSoftik("predict --model an.json --targets t.csv --out link.csv", dir.path()));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.path() / "link.csv"));
+  EXPECT_EQ(ReadCsv(dir / "real/p.csv").rows.size(), 1u);
+  ASSERT_EQ(::mkfifo((dir / "pipe").c_str(), 0600), 0);
+  const int fd = ::open((dir / "pipe").c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(fd, 0);
+  EXPECT_RUN_OK(RunSoftik("predict --model an.json --targets t.csv --out pipe", dir.path()));
+  char buf[4096];
+  const ssize_t n = ::read(fd, buf, sizeof buf);
+  ::close(fd);
+  struct stat st {};
+  ASSERT_EQ(::stat((dir / "pipe").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced by a plain file";
+  ASSERT_GT(n, 0);
+  const std::string got(buf, static_cast<std::size_t>(n));
+  EXPECT_EQ(ParseCsv(got).rows.size(), 1u) << got;
+  std::filesystem::remove(dir.path() / "pipe");
+
   // A sweep whose data is bad creates no output directory.
   WriteText(dir / "bad.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,nan\n");
   ExpectError(RunSoftik("sweep hidden --data bad.csv --out sw --from 3 --to 3 --repeats 1", dir.path()), 2,
