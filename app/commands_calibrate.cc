@@ -71,9 +71,9 @@ void RunCalibrate(const CalibrateArgs& args) {
   try {
     result = CalibrateElongation(run, options);
   } catch (const Error& e) {
-    // Data the fit cannot use (too few rows, lengths <= 0): name the file.
-    if (e.kind() != ErrorKind::kInput) throw;
-    throw FileError(args.data_path, 0, 0, e.what());
+    // Data the fit cannot use (too few rows, lengths <= 0, all lengths equal)
+    // or a fit that fails on it: name the file, keep the exit status.
+    throw Error(e.kind(), args.data_path + ": " + e.what());
   }
   AnalyticalInverseModel model(result.parameters, limits);
 

@@ -7,6 +7,7 @@
 
 #include "app/cli_common.h"
 #include "app/commands.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "hw/collect.h"
@@ -72,6 +73,13 @@ void RegisterCollectCommands(CLI::App& app) {
     protocol.repeats = args->repeats;
     std::string error;
     if (!protocol.IsValid(&error)) throw InputError("collect elongation: " + error);
+    // One level per step across the limits: at most 1000, like any protocol
+    // a rig can run (a tiny --step would otherwise exhaust memory).
+    const PressureLimits limits = ParseLimits(args->rig.limits, "--limits");
+    if (limits.span_kpa() / protocol.step_kpa > 1000.0) {
+      throw InputError("--step: " + FormatDouble(protocol.step_kpa) + " kPa gives more than 1000 levels across " +
+                       limits.ToString() + " kPa");
+    }
     CollectInto(*args, [&](Rig& rig, CollectSink* sink) {
       return CollectElongation(rig, protocol, sink);
     });

@@ -210,6 +210,7 @@ TEST(AcceptanceInput, BadUsageAndOutOfRangeValuesExitTwo) {
       {"train --data s.csv --out m.json --seed -1", "--seed"},
       {"evaluate --model m.json --data s.csv --split middle", "--split"},
       {"trajectory figure8 --out f.csv --waypoints 1", "waypoints"},
+      {"collect elongation --out e.csv --step 1e-9", "--step"},
   };
   for (const auto& [args, needle] : cases) ExpectError(RunSoftik(args, dir.path()), 2, needle, args);
   EXPECT_EQ(Listing(dir.path()), before);
