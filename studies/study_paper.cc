@@ -731,6 +731,16 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     o["measurements_per_waypoint"] = options.drive.measurements_per_waypoint;
     s.Paragraph("Options (the thread count and output directory are left out: neither changes a result):");
     s.Code(o.dump(2));
+    if (const auto* sim = dynamic_cast<const SimRig*>(rig.get()); sim != nullptr) {
+      // The simulated actuator in full: every parameter, defaults included.
+      const ojson config = ojson::parse(RigConfigToJson(sim->config()));
+      s.Paragraph("The simulated rig's parameters (" +
+                  (options.rig.config_path.empty() ? std::string("the defaults")
+                                                   : "the defaults overridden by `" + options.rig.config_path + "`") +
+                  "; hw/README.md):");
+      s.Code(config.dump(2));
+      report.metrics["rig_config"] = config;
+    }
     report.sections.push_back(s);
     report.metrics["options"] = o;
   }

@@ -103,6 +103,10 @@ TEST(StudyGeneral, SimGeometryComesFromTheRigConfigAsInCalibrate) {
   for (const char* key : {"d_mm", "chamber_area_mm2", "projected_area_mm2", "k_per_mpa", "l0_mm", "mu0_mpa"}) {
     EXPECT_DOUBLE_EQ(j[key].get<double>(), cal[key].get<double>()) << key;
   }
+  // The report and metrics hold the rig's parameters as used.
+  EXPECT_EQ(Metrics(dir, "s")["rig_config"]["geometry"]["chamber_offset_mm"].get<double>(), 11.5);
+  EXPECT_EQ(Metrics(dir, "s")["rig_config"]["geometry"]["body_length_mm"].get<double>(),
+            RigConfig{}.geometry.body_length_mm);
   const json model = json::parse(ReadText(dir / "s/models/analytical.json"));
   EXPECT_NE(model.dump().find("\"d_mm\":11.5"), std::string::npos) << model.dump();
   EXPECT_NE(ReadText(dir / "s/report.md").find("rig.json"), std::string::npos);
