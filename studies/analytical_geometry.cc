@@ -1,5 +1,7 @@
 #include "studies/analytical_geometry.h"
 
+#include "core/csv.h"
+
 namespace softik {
 
 AnalyticalParameters GeometryFromRigConfig(const RigConfig& config, double cap_mm) {
@@ -22,6 +24,16 @@ AnalyticalGeometry ResolveAnalyticalGeometry(const std::string& rig_spec, const 
     g.source = (config_path.empty() ? std::string("the simulated rig's default configuration")
                                     : "the simulated rig's configuration " + config_path) +
                (fit_d ? " (areas; d fitted to the grid data, --fit-d)" : "");
+    // The kinematics (models/cc_kinematics.h) place the chambers at DATA.md's
+    // angles; a configuration that moves them is modelled with those angles,
+    // and the report says so.
+    const RigGeometry nominal;
+    if (config.geometry.chamber_angles_deg != nominal.chamber_angles_deg) {
+      const auto& a = config.geometry.chamber_angles_deg;
+      g.source += "; NOTE: its chamber angles (" + FormatDouble(a[0]) + ", " + FormatDouble(a[1]) + ", " +
+                  FormatDouble(a[2]) + ") deg differ from DATA.md's (90, 210, 330) deg, which the analytical "
+                  "model assumes";
+    }
     return g;
   }
   g.parameters.cap_mm = cap_mm;

@@ -124,6 +124,10 @@ TEST(StudyGeneral, ResolvesGeometryBySimOrOtherRig) {
   EXPECT_EQ(sim.parameters.l0_mm, RigConfig{}.geometry.length_at_rest_mm() - 20.0);
   EXPECT_GT(sim.parameters.mu0_mpa(), 0.0);
   EXPECT_THROW(ResolveAnalyticalGeometry("sim", dir / "adapter.json", 0.0), Error);  // not a RigConfig
+  EXPECT_EQ(sim.source.find("NOTE"), std::string::npos);
+  WriteText(dir / "turned.json", R"({"geometry": {"chamber_angles_deg": [0, 120, 240]}})");
+  EXPECT_NE(ResolveAnalyticalGeometry("sim", dir / "turned.json", 0.0).source.find("differ from DATA.md"),
+            std::string::npos);
 }
 
 // The example adapter is a constant-curvature simulator with its own d: the
