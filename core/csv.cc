@@ -14,22 +14,61 @@ namespace {
 bool IsSpace(char c) { return c == ' ' || c == '\t'; }
 
 // Splits one line on commas; each field is trimmed of spaces and tabs, and its
-// 1-based start column recorded.
-void SplitLine(std::string_view line, std::vector<std::string>* fields, std::vector<int>* cols) {
+// 1-based start column recorded. A field enclosed in double quotes (as R's
+// write.csv and spreadsheets write them) may hold commas, and "" stands for
+// one quote; the quotes are removed. Returns false, with *bad_col at the
+// opening quote, when a quoted field is not closed.
+bool SplitLine(std::string_view line, std::vector<std::string>* fields, std::vector<int>* cols,
+               int* bad_col) {
   fields->clear();
   cols->clear();
-  std::size_t start = 0;
+  std::size_t i = 0;
   while (true) {
-    std::size_t end = line.find(',', start);
-    if (end == std::string_view::npos) end = line.size();
-    std::size_t a = start, b = end;
-    while (a < b && IsSpace(line[a])) ++a;
-    while (b > a && IsSpace(line[b - 1])) --b;
-    fields->emplace_back(line.substr(a, b - a));
-    cols->push_back(static_cast<int>(a == b ? start : a) + 1);
-    if (end == line.size()) break;
-    start = end + 1;
+    const std::size_t start = i;
+    while (i < line.size() && IsSpace(line[i])) ++i;
+    std::string field;
+    std::size_t col = i;
+    if (i < line.size() && line[i] == '"') {
+      const std::size_t open = i++;
+      bool closed = false;
+      while (i < line.size()) {
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          closed = true;
+          break;
+        }
+        field += line[i++];
+      }
+      if (!closed) {
+        *bad_col = static_cast<int>(open) + 1;
+        return false;
+      }
+      // Anything after the closing quote up to the comma stays in the field,
+      // so that it is reported rather than silently dropped.
+      const std::size_t end = std::min(line.find(',', i), line.size());
+      std::string_view rest = line.substr(i, end - i);
+      while (!rest.empty() && IsSpace(rest.back())) rest.remove_suffix(1);
+      if (!rest.empty()) field = std::string(line.substr(open, i - open)) + std::string(rest);
+      i = end;
+    } else {
+      std::size_t end = std::min(line.find(',', i), line.size());
+      std::size_t b = end;
+      while (b > i && IsSpace(line[b - 1])) --b;
+      field = std::string(line.substr(i, b - i));
+      if (field.empty()) col = start;
+      i = end;
+    }
+    fields->push_back(std::move(field));
+    cols->push_back(static_cast<int>(col) + 1);
+    if (i >= line.size()) break;
+    ++i;  // the comma
   }
+  return true;
 }
 
 // A field's text for an error message: quoted, control characters escaped,
@@ -107,7 +146,10 @@ CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
       continue;
     }
     if (IsBlank(line)) continue;
-    SplitLine(line, &fields, &cols);
+    int bad_col = 0;
+    if (!SplitLine(line, &fields, &cols, &bad_col)) {
+      throw FileError(path, line_no, bad_col, "quoted field without its closing quote");
+    }
     if (t.header_.empty()) {
       std::set<std::string> seen;
       for (std::size_t i = 0; i < fields.size(); ++i) {

@@ -17,7 +17,8 @@ namespace {
 
 // The same data as `clean`, the way other tools export it: BOM, CRLF,
 // comments (also between rows), spaces and tabs around fields, columns in
-// another order, unknown columns (text too), blank trailing lines.
+// another order, unknown columns (text too), blank trailing lines, and
+// R's write.csv quoting (quoted names, a quoted text field holding a comma).
 std::string Foreign(const std::string& clean) {
   const Csv c = ParseCsv(clean);
   std::vector<int> order(c.header.size());
@@ -28,9 +29,11 @@ std::string Foreign(const std::string& clean) {
     for (int i : order) line += " ,\t" + fields[i] + " ";
     return line + "\r\n";
   };
-  s += row(c.header, "operator");
+  std::vector<std::string> quoted;
+  for (const auto& h : c.header) quoted.push_back("\"" + h + "\"");
+  s += row(quoted, "\"operator\"");
   for (std::size_t i = 0; i < c.rows.size(); ++i) {
-    s += row(c.rows[i], i % 2 ? "alice" : "bob");
+    s += row(c.rows[i], i % 2 ? "alice" : "\"bob, \"\"the builder\"\"\"");
     if (i == 3) s += "# a comment between rows\r\n";
   }
   return s + "\r\n  \r\n\r\n";
