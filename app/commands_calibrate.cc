@@ -12,6 +12,7 @@
 #include "app/cli_common.h"
 #include "app/commands.h"
 #include "calibration/elongation_fit.h"
+#include "calibration/offset_fit.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/file_util.h"
@@ -31,6 +32,7 @@ struct CalibrateArgs {
   double cap_mm = 0.0;
   bool fixed_l0 = false;
   std::string rig_config_path;
+  std::string grid_path;  // --grid: fit d to these samples' training rows
   std::string curve_path;
   bool json = false;
 };
@@ -75,6 +77,20 @@ void RunCalibrate(const CalibrateArgs& args) {
     // or a fit that fails on it: name the file, keep the exit status.
     throw Error(e.kind(), args.data_path + ": " + e.what());
   }
+  // d from grid data, as `softik study paper` does on rigs without a
+  // configuration: the training rows of the paper split (test rows unseen).
+  OffsetFitResult offset;
+  if (!args.grid_path.empty()) {
+    const Pairs pairs = AverageRepetitions(ReadSamples(args.grid_path));
+    const Pairs train = Subset(pairs, MakeSplit(pairs, SplitKind::kPaper).train);
+    try {
+      offset = FitChamberOffset(train.pressures_kpa, train.tips_mm, result.parameters);
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::kInput) throw;
+      throw FileError(args.grid_path, 0, 0, e.what());
+    }
+    result.parameters.d_mm = offset.d_mm;
+  }
   AnalyticalInverseModel model(result.parameters, limits);
 
   nlohmann::ordered_json opts;
@@ -82,10 +98,15 @@ void RunCalibrate(const CalibrateArgs& args) {
   opts["loss_scale_kpa"] = options.loss_scale_kpa;
   opts["fit_l0"] = options.fit_l0;
   opts["cap_mm"] = options.geometry.cap_mm;
-  opts["d_mm"] = options.geometry.d_mm;
+  opts["d_mm"] = result.parameters.d_mm;
   opts["chamber_area_mm2"] = options.geometry.chamber_area_mm2;
   opts["projected_area_mm2"] = options.geometry.projected_area_mm2;
   opts["rig_config"] = args.rig_config_path;
+  if (!args.grid_path.empty()) {
+    opts["grid"] = args.grid_path;
+    opts["grid_sha256"] = Sha256OfFile(args.grid_path);
+    opts["d_fit_rms_tip_error_mm"] = offset.rms_tip_error_mm;
+  }
   opts["k_stderr"] = result.k_stderr_per_mpa;
   opts["l0_stderr"] = result.l0_stderr_mm;
   opts["rms_residual_kpa"] = result.rms_residual_kpa;
@@ -116,6 +137,8 @@ void RunCalibrate(const CalibrateArgs& args) {
     j["rms_residual_kpa"] = JsonDouble(result.rms_residual_kpa);
     j["n"] = result.n;
     j["d_mm"] = result.parameters.d_mm;
+    j["d_fitted"] = !args.grid_path.empty();
+    if (!args.grid_path.empty()) j["d_fit_rms_tip_error_mm"] = JsonDouble(offset.rms_tip_error_mm);
     j["cap_mm"] = result.parameters.cap_mm;
     j["chamber_area_mm2"] = result.parameters.chamber_area_mm2;
     j["projected_area_mm2"] = result.parameters.projected_area_mm2;
@@ -155,6 +178,9 @@ void RegisterCalibrateCommand(CLI::App& app) {
                 "fit k only; l0 = the rig's length at rest minus --cap-mm");
   cmd->add_option("--rig-config", args->rig_config_path,
                   "rig configuration (JSON) giving d and eq. (22)'s areas A and A'");
+  cmd->add_option("--grid", args->grid_path,
+                  "grid samples (CSV): fit d to their training rows (paper split), as `study paper` does "
+                  "for rigs without a configuration; the areas stay --rig-config's");
   cmd->add_option("--curve", args->curve_path,
                   "also write the elongation fit's data and curve (Fig. 9) as CSV");
   cmd->callback([args] { RunCalibrate(*args); });

@@ -179,5 +179,42 @@ TEST(TrainInversionCli, AnalyticalForwardFromACalibration) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
 }
 
+// A rig whose chamber offset softik does not know: --grid fits d to the grid's
+// training rows, as `study paper` does for such rigs; without it, d is the
+// configuration's (the default simulated rig's).
+TEST(CalibrateCli, GridFitsTheChamberOffset) {
+  ScratchDir dir;
+  AnalyticalParameters law;
+  law.d_mm = 17.0;
+  WriteText(dir / "elong.csv", ElongationCsv(law.l0_mm, 0.0));
+  std::string grid = "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n";
+  for (int a = 0; a <= 200; a += 50) {
+    for (int b = 0; b <= 200; b += 50) {
+      for (int c = 0; c <= 200; c += 50) {
+        const Vec3 tip = AnalyticalTipMm(law, Vec3(a, b, c));
+        grid += Num(a) + "," + Num(b) + "," + Num(c) + "," + Num(tip[0]) + "," + Num(tip[1]) + "," +
+                Num(tip[2]) + "\n";
+      }
+    }
+  }
+  WriteText(dir / "grid.csv", grid);
+  auto r = RunSoftik("calibrate --data elong.csv --grid grid.csv --out a.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["d_mm"].get<double>(), 17.0, 0.05);
+  EXPECT_TRUE(j["d_fitted"].get<bool>());
+  r = RunSoftik("calibrate --data elong.csv --out b.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["d_fitted"].get<bool>());
+  EXPECT_EQ(j["d_mm"].get<double>(), 10.0);  // the default simulated rig's d
+  // A grid that never bends the actuator cannot give d: exit 2 naming the file.
+  WriteText(dir / "flat.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,210\n100,100,100,0,0,220\n"
+                              "200,200,200,0,0,230\n");
+  r = RunSoftik("calibrate --data elong.csv --grid flat.csv --out c.json", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("flat.csv"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace softik
