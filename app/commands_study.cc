@@ -51,10 +51,14 @@ void RegisterTrajectory(CLI::App& app) {
   f8->add_option("--out", a->out, "targets file to write (CSV, DATA.md)")->required();
   f8->add_option("--waypoints", a->figure8.waypoints, "waypoints, the first and last coincide")
       ->capture_default_str();
-  f8->add_option("--half-width-x", a->figure8.half_width_x_mm, "x half width, mm")->capture_default_str();
-  f8->add_option("--half-width-y", a->figure8.half_width_y_mm, "y half width, mm")->capture_default_str();
-  f8->add_option("--centre-x", a->figure8.centre_x_mm, "centre x, mm")->capture_default_str();
-  f8->add_option("--centre-y", a->figure8.centre_y_mm, "centre y, mm")->capture_default_str();
+  f8->add_option("--half-width-x", a->figure8.half_width_x_mm,
+                 "x half width, mm (default: --fill of the largest 2:1 figure-8 inside the workspace)");
+  f8->add_option("--half-width-y", a->figure8.half_width_y_mm, "y half width, mm (default: half the x half width)");
+  f8->add_option("--centre-x", a->figure8.centre_x_mm, "centre x, mm (default: the tip at equal pressures)");
+  f8->add_option("--centre-y", a->figure8.centre_y_mm, "centre y, mm (default: the tip at equal pressures)");
+  f8->add_option("--fill", a->figure8.workspace_fill,
+                 "share of the largest figure-8 that fits, for a size from the workspace, (0, 1]")
+      ->capture_default_str();
   f8->add_option("--mean-pressure", a->figure8.mean_pressure_kpa,
                  "z follows the tips of pressures with this mean, kPa (default: the limits' middle)");
   f8->add_option("--margin", a->figure8.margin_pct, "keep pressures this % of the span inside the limits")

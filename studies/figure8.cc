@@ -173,7 +173,7 @@ bool Figure8Options::IsValid(std::string* error) const {
     return false;
   }
   if (!(workspace_fill > 0.0 && workspace_fill <= 1.0)) {
-    *error = "figure-8 workspace_fill must be in (0, 1]";
+    *error = "figure-8 --fill (workspace_fill) must be in (0, 1]";
     return false;
   }
   if (margin_pct < 0.0 || margin_pct >= 50.0) {
