@@ -238,9 +238,11 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   po.gnuplot = options.gnuplot;
   const Plotter plotter(po);
   const std::string gnuplot_version = plotter.Version();  // fails early without gnuplot
-  const PressureLimits limits = options.rig.limits;
-  const std::vector<double> grid_levels =
-      options.grid_levels_kpa.empty() ? GridLevels(limits) : options.grid_levels_kpa;
+  // The limits every step works within: --limits, narrowed to what the rig
+  // itself allows (a protocol rig reports its own; the rig enforces the
+  // intersection), once a rig is made.
+  PressureLimits limits = options.rig.limits;
+  std::vector<double> grid_levels;
 
   Staging staging(options.out_dir);
   RigOptions rig_options = options.rig;
@@ -262,6 +264,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     data_source = "files given with --data and --elongation (copied to data/)";
   } else {
     std::unique_ptr<Rig> rig = MakeRig(rig_options);
+    limits = rig->limits();
+    grid_levels = options.grid_levels_kpa.empty() ? GridLevels(limits) : options.grid_levels_kpa;
     ElongationProtocol eo;
     eo.repeats = options.elongation_repeats;
     // Eleven levels across the limits, as the paper's 0..200 kPa step 20.
@@ -292,6 +296,17 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   RigOptions drive_rig_options = rig_options;
   drive_rig_options.seed = DeriveSeed(options.seed, 200);
   std::unique_ptr<Rig> rig = MakeRig(drive_rig_options);
+  if (rig->limits().min_kpa > limits.min_kpa || rig->limits().max_kpa < limits.max_kpa) {
+    // Given data, or a rig whose limits changed between the two connections:
+    // the models keep to what the drive rig allows.
+    limits = PressureLimits{std::max(limits.min_kpa, rig->limits().min_kpa),
+                            std::min(limits.max_kpa, rig->limits().max_kpa)};
+    if (!limits.IsValid(&why)) throw InputError("the drive rig's limits " + rig->limits().ToString() +
+                                                " leave nothing of " + options.rig.limits.ToString());
+  }
+  if (grid_levels.empty()) {
+    grid_levels = options.grid_levels_kpa.empty() ? GridLevels(limits) : options.grid_levels_kpa;
+  }
   stage("data");
 
   // The paper's split, validation rows drawn from the training rows.
@@ -710,6 +725,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
     o["rig"] = options.rig.spec;
     o["rig_config"] = options.rig.config_path;
     o["limits_kpa"] = limits.ToString();
+    o["limits_requested_kpa"] = options.rig.limits.ToString();
     o["seed"] = options.seed;
     o["grid_levels_kpa"] = grid_levels;
     o["grid_repeats"] = options.grid_repeats;

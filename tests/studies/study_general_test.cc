@@ -134,7 +134,9 @@ TEST(StudyGeneral, ResolvesGeometryBySimOrOtherRig) {
 // analytical model must find that d in the data, not take the default rig's.
 TEST(StudyGeneral, ExecRigAnalyticalModelFitsTheSimulatorsGeometry) {
   ScratchDir dir;
-  WriteText(dir / "adapter.json", R"({"d_mm": 15, "noise_mm": 0.1})");
+  // Its own pressure limit too, below --limits' 200 kPa: the study keeps to
+  // the rig's.
+  WriteText(dir / "adapter.json", R"({"d_mm": 15, "noise_mm": 0.1, "max_kpa": 150})");
   const auto r = RunSoftik("study paper --out s --seed 6 --rig-config adapter.json --rig exec:\"python3 " +
                                Adapter() + "\" " + kSmall,
                            dir.path());
@@ -143,6 +145,10 @@ TEST(StudyGeneral, ExecRigAnalyticalModelFitsTheSimulatorsGeometry) {
   EXPECT_TRUE(cal["d_fitted"].get<bool>());
   EXPECT_NEAR(cal["d_mm"].get<double>(), 15.0, 0.3);
   EXPECT_TRUE(cal["mu0_mpa"].is_null());
+  EXPECT_EQ(Metrics(dir, "s")["options"]["limits_kpa"], "0:150");
+  double top = 0.0;
+  for (const auto& row : ReadSamples(dir / "s/data/samples.csv").rows) top = std::max(top, row.pressures_kpa.maxCoeff());
+  EXPECT_EQ(top, 150.0);
   // The simulator is the analytical model itself: it drives within the noise.
   EXPECT_LT(Table1(dir, "s", "analytical"), 1.0);
   const std::string md = ReadText(dir / "s/report.md");
