@@ -6,6 +6,7 @@
 #include <iostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
@@ -30,6 +31,40 @@ void PrintError(std::string_view message) {
   line += '\n';
   std::fwrite(line.data(), 1, line.size(), stderr);
   std::fflush(stderr);
+}
+
+// The deepest subcommand the command line reached ("softik sweep ..." ->
+// sweep).
+CLI::App* DeepestParsed(CLI::App* app) {
+  const std::vector<CLI::App*> parsed = app->get_subcommands();
+  return parsed.empty() ? app : DeepestParsed(parsed.front());
+}
+
+// CLI11 says only "A subcommand is required" for a mistyped subcommand
+// ("softik tarin") and "--data is required" for a mistyped option
+// ("--dat x"); this names the word, and the choices of subcommands.
+std::string ExplainParseError(CLI::App* app, const CLI::ParseError& e) {
+  CLI::App* at = DeepestParsed(app);
+  const std::vector<std::string> rest = at->remaining();
+  const std::string where = at == app ? "" : " of '" + at->get_name() + "'";
+  if (at->get_require_subcommand_min() > 0) {
+    std::string choices;
+    for (const CLI::App* sub : at->get_subcommands([](CLI::App*) { return true; })) {
+      choices += (choices.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (rest.empty() || rest.front().empty()) {
+      return "a subcommand" + where + " is required (" + choices + ")";
+    }
+    if (rest.front()[0] == '-') {
+      return "unknown option '" + rest.front() + "'" + where + "; a subcommand is required (" +
+             choices + ")";
+    }
+    return "unknown subcommand '" + rest.front() + "'" + where + " (expected " + choices + ")";
+  }
+  if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && !rest.empty()) {
+    return "unexpected argument '" + rest.front() + "'" + where + "; also " + e.what();
+  }
+  return e.what();
 }
 
 }  // namespace
@@ -59,7 +94,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    PrintError(e.what());
+    PrintError(ExplainParseError(&app, e));
     return 2;
   } catch (const softik::Error& e) {
     PrintError(e.what());

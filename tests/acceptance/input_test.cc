@@ -206,6 +206,7 @@ TEST(AcceptanceInput, BadUsageAndOutOfRangeValuesExitTwo) {
   const auto before = Listing(dir.path());
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"train --data s.csv --out m.json --no-such-option", "--no-such-option"},
+      {"sweep sideways --data s.csv --out d", "unknown subcommand 'sideways'"},
       {"predict --model m.json --targets s.csv", "--out"},
       {"train --data s.csv --out m.json --limits 200:0", "--limits"},
       {"train --data s.csv --out m.json --hidden 0", "hidden"},
