@@ -19,6 +19,13 @@
 // eval/ alone (Table1FromFiles). `softik drive --model best` finds best.json
 // through the pointer file DefaultPointerPath() names, which the study
 // rewrites when it succeeds.
+//
+// Nothing assumes the default rig: the limits are --limits narrowed to the
+// rig's own, the grid (six levels) and the elongation run (eleven) span
+// them, the analytical model's geometry comes from the simulated rig's
+// configuration or, for other rigs, from the data
+// (studies/analytical_geometry.h), and the figure-8 is sized to the rig's
+// workspace (studies/figure8.h); the report states the rig and its parameters.
 #pragma once
 
 #include <cstdint>
