@@ -104,7 +104,7 @@ TEST_F(StudyTest, WritesTheWholeReport) {
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(t.rows()[i].fields[0], Table1Models()[i]);
     for (int c = 1; c < 8; ++c) EXPECT_NO_THROW(t.Number(t.rows()[i], c));
-    EXPECT_LT(t.Number(t.rows()[i], 1), 60.0);  // every model drives near the path
+    EXPECT_LT(t.Number(t.rows()[i], 4), 25.0);  // every model drives near the path (% of length)
   }
   const auto metrics = nlohmann::json::parse(ReadText((d / "metrics.json").string()));
   EXPECT_TRUE(metrics.contains("bp_ahead_of_analytical"));
