@@ -67,7 +67,7 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   std::ostringstream text;
   if (args.forward == "bp") {
     TrainingSummary s;
-    forward = TrainBpForward(train, trainer_options, &s);
+    forward = WithProgress("train", [&] { return TrainBpForward(train, trainer_options, &s); });
     j["iterations"] = s.iterations;
     j["train_loss"] = JsonDouble(s.final_mse);
     j["train_loss_units"] = "standardised MSE of the forward network";

@@ -199,7 +199,8 @@ TrainOutcome TrainBp(const TrainArgs& args) {
   const Pairs train = Subset(pairs, split.train);
 
   TrainingSummary s;
-  const auto model = TrainBpInverse(train, options, limits, &s);
+  const auto model =
+      WithProgress("train", [&] { return TrainBpInverse(train, options, limits, &s); });
   const double test_mse = StandardisedMse(*model, Subset(pairs, split.test));
 
   Provenance prov;

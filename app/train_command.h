@@ -5,11 +5,15 @@
 // commands_*.cc) and one line in TrainKinds().
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "core/progress.h"
 #include "solvers/trainer.h"
 
 namespace softik::app {
@@ -40,6 +44,33 @@ struct TrainOutcome {
   nlohmann::ordered_json json;
   std::string text;
 };
+
+// Returns work(), showing a progress line labelled `label` with the elapsed
+// time on stderr while it runs, when stderr is a terminal (CLI.md: training
+// shows progress there, and stays quiet otherwise).
+template <typename Work>
+auto WithProgress(const std::string& label, Work&& work) -> decltype(work()) {
+  if (!Progress::Enabled()) return work();
+  Progress bar(label, 1);
+  std::atomic<bool> finished{false};
+  std::thread ticker([&] {
+    while (!finished.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      bar.Tick(0);
+    }
+  });
+  struct Stop {
+    std::atomic<bool>& finished;
+    std::thread& ticker;
+    ~Stop() {
+      finished = true;
+      ticker.join();
+    }
+  } stop{finished, ticker};
+  auto result = work();
+  bar.Tick(1);
+  return result;
+}
 
 // TrainerOptions from the arguments; throws an input Error (exit 2) naming
 // the option for unknown names or values out of range.

@@ -286,12 +286,19 @@ TEST(AcceptanceCommands, ProgressOnlyOnATerminal) {
   if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1)";
   const char* exe = std::getenv("SOFTIK_EXE");
   ASSERT_NE(exe, nullptr);
-  const std::string cmd = "cd '" + dir.path().string() + "' && script -qec \"'" + exe +
-                          "' collect grid --levels 0:200:100 --repeats 1 --out g.csv\" /dev/null "
-                          ">tty.txt 2>&1 </dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const std::string tty = ReadText(dir / "tty.txt");
+  auto on_tty = [&](const std::string& args) {
+    const std::string cmd = "cd '" + dir.path().string() + "' && script -qec \"'" + exe + "' " + args +
+                            " >/dev/null\" /dev/null >tty.txt 2>&1 </dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << args;
+    return ReadText(dir / "tty.txt");
+  };
+  // Collection: a bar counting the 27 grid points.
+  std::string tty = on_tty("collect grid --levels 0:200:100 --repeats 1 --out g.csv");
   EXPECT_NE(tty.find("27/27"), std::string::npos) << tty;
+  // Training: a line with the elapsed time.
+  tty = on_tty("train --data g.csv --out bp.json --epochs 20 --hidden 4");
+  EXPECT_NE(tty.find("train"), std::string::npos) << tty;
+  EXPECT_NE(tty.find("elapsed"), std::string::npos) << tty;
 }
 
 }  // namespace
