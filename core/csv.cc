@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <set>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -151,14 +150,10 @@ CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
       throw FileError(path, line_no, bad_col, "quoted field without its closing quote");
     }
     if (t.header_.empty()) {
-      std::set<std::string> seen;
-      for (std::size_t i = 0; i < fields.size(); ++i) {
-        if (fields[i].empty()) throw FileError(path, line_no, cols[i], "empty column name in header");
-        if (!seen.insert(fields[i]).second) {
-          throw FileError(path, line_no, cols[i], "duplicate column " + Quote(fields[i]));
-        }
-      }
+      // Empty or repeated names (a spreadsheet's stray columns) are kept: a
+      // column nobody asks for is ignored, and Find() refuses a repeated name.
       t.header_ = fields;
+      t.header_cols_ = cols;
       t.header_line_ = line_no;
       continue;
     }
@@ -177,10 +172,15 @@ CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
 }
 
 int CsvTable::Find(std::string_view name) const {
+  int found = -1;
   for (std::size_t i = 0; i < header_.size(); ++i) {
-    if (header_[i] == name) return static_cast<int>(i);
+    if (header_[i] != name) continue;
+    if (found >= 0) {
+      throw FileError(path_, header_line_, header_cols_[i], "duplicate column " + Quote(header_[i]));
+    }
+    found = static_cast<int>(i);
   }
-  return -1;
+  return found;
 }
 
 int CsvTable::Require(std::string_view name) const {

@@ -19,8 +19,9 @@ class CsvTable {
   };
 
   // Reads `path`; throws an input Error if it cannot be opened, has no header,
-  // a duplicate or empty column name, or a row whose field count differs from
-  // the header's.
+  // or a row whose field count differs from the header's. Empty or repeated
+  // column names are kept (columns nobody asks for are ignored); Find() and
+  // Require() refuse a repeated name.
   static CsvTable Read(const std::string& path);
   // Parses `text` as if read from a file called `path`.
   static CsvTable Parse(const std::string& path, std::string_view text);
@@ -31,7 +32,8 @@ class CsvTable {
   // Comment lines with the leading '#' and one following space removed.
   const std::vector<std::string>& comments() const { return comments_; }
 
-  // Index of column `name`, or -1 when absent.
+  // Index of column `name`, or -1 when absent; throws "file:line:col:
+  // duplicate column" when the header names it twice.
   int Find(std::string_view name) const;
   // Index of column `name`; throws "file:line:1: missing required column".
   int Require(std::string_view name) const;
@@ -44,6 +46,7 @@ class CsvTable {
   std::string path_;
   int header_line_ = 0;
   std::vector<std::string> header_;
+  std::vector<int> header_cols_;  // 1-based column of each header field
   std::vector<Row> rows_;
   std::vector<std::string> comments_;
 };

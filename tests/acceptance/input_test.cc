@@ -18,7 +18,8 @@ namespace {
 // The same data as `clean`, the way other tools export it: BOM, CRLF,
 // comments (also between rows), spaces and tabs around fields, columns in
 // another order, unknown columns (text too), blank trailing lines, and
-// R's write.csv quoting (quoted names, a quoted text field holding a comma).
+// R's write.csv quoting (quoted names, a quoted text field holding a comma),
+// a spreadsheet's stray columns (an empty name, a repeated unknown name).
 std::string Foreign(const std::string& clean) {
   const Csv c = ParseCsv(clean);
   std::vector<int> order(c.header.size());
@@ -31,9 +32,9 @@ std::string Foreign(const std::string& clean) {
   };
   std::vector<std::string> quoted;
   for (const auto& h : c.header) quoted.push_back("\"" + h + "\"");
-  s += row(quoted, "\"operator\"");
+  s += row(quoted, "\"operator\",note,note,");
   for (std::size_t i = 0; i < c.rows.size(); ++i) {
-    s += row(c.rows[i], i % 2 ? "alice" : "\"bob, \"\"the builder\"\"\"");
+    s += row(c.rows[i], std::string(i % 2 ? "alice" : "\"bob, \"\"the builder\"\"\"") + ",x,y,");
     if (i == 3) s += "# a comment between rows\r\n";
   }
   return s + "\r\n  \r\n\r\n";

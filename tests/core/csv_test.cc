@@ -49,10 +49,21 @@ TEST(CsvTable, NamesFileLineAndColumnOfBadNumbers) {
 TEST(CsvTable, RejectsWrongFieldCountDuplicateColumnsAndEmptyFiles) {
   EXPECT_EQ(ErrorOf("a,b\n1,2,3\n"), "f.csv:2:5: expected 2 fields, found 3");
   EXPECT_EQ(ErrorOf("a,b\n1\n"), "f.csv:2:2: expected 2 fields, found 1");
-  EXPECT_EQ(ErrorOf("a,b,a\n1,2,3\n"), "f.csv:1:5: duplicate column 'a'");
   EXPECT_EQ(ErrorOf(""), "f.csv:1:1: empty file: no header line");
   EXPECT_EQ(ErrorOf("# only a comment\n\n"), "f.csv:1:1: empty file: no header line");
-  EXPECT_EQ(ErrorOf("a,,b\n"), "f.csv:1:3: empty column name in header");
+}
+
+TEST(CsvTable, RepeatedOrEmptyColumnNamesMatterOnlyWhenAskedFor) {
+  // A spreadsheet's stray columns: empty names, a repeated unknown name.
+  const CsvTable t = CsvTable::Parse("f.csv", "a,b,a,,\n1,2,3,,\n");
+  EXPECT_EQ(t.Find("b"), 1);
+  EXPECT_EQ(t.Find("z"), -1);
+  try {
+    t.Require("a");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "f.csv:1:5: duplicate column 'a'");
+  }
 }
 
 TEST(CsvTable, RequireNamesTheMissingColumn) {
