@@ -191,12 +191,12 @@ LoadedModel LoadModel(const std::string& path) {
     throw FileError(path, 0, 0, "not a softik model file (no \"format\": \"softik-model\")");
   }
   const auto& version = JsonMember(j, "format_version", path);
-  if (!version.is_number_integer()) {
-    throw FileError(path, 0, 0, "model file: 'format_version' must be an integer");
+  if (!version.is_number_integer() || version.get<long long>() < 1) {
+    throw FileError(path, 0, 0, "model file: 'format_version' must be an integer >= 1");
   }
-  if (version.get<int>() > kModelFormatVersion) {
+  if (version.get<long long>() > kModelFormatVersion) {
     throw FileError(path, 0, 0,
-                    "model file format version " + std::to_string(version.get<int>()) +
+                    "model file format version " + std::to_string(version.get<long long>()) +
                         " is newer than this softik reads (" +
                         std::to_string(kModelFormatVersion) + "); upgrade softik");
   }

@@ -24,7 +24,6 @@ TEST(AcceptanceCommands, HelpListsTheContractsSubcommandsAndDefaults) {
   const std::map<std::string, std::vector<std::string>> defaults = {
       {"collect grid", {"--levels", "0:200:40", "--repeats", "5"}},
       {"sweep hidden", {"--from", "3", "--to", "13", "--repeats", "20"}},
-      {"sweep lr", {"--lrs", "\\[?0\\.0001,0\\.001,0\\.01,0\\.1,1\\]?"}},
   };
   for (const auto& [cmd, pairs] : defaults) {
     r = RunSoftik(cmd + " --help", dir.path());

@@ -188,6 +188,7 @@ TEST(AcceptanceInput, MalformedModelFilesExitTwoNamingTheFile) {
                          good.substr(good.find("\"b\": [") + 6), "drive", "m.json:"},
       {"overflowing_weight", big_weight, "predict", "m.json:"},
       {"inverted_limits", edit([](nlohmann::json& m) { m["limits"]["min_kpa"] = 300; }), "drive", "m.json"},
+      {"format_version_0", edit([](nlohmann::json& m) { m["format_version"] = 0; }), "predict", "m.json"},
   };
   for (const Case& c : cases) {
     WriteText(dir / "m.json", c.text);
