@@ -87,11 +87,13 @@ void RegisterCollectCommands(CLI::App& app) {
 
   CLI::App* grid = collect->add_subcommand("grid", "the paper's pressure grid, in a fixed order");
   AddRigOptions(grid, args.get());
-  grid->add_option("--levels", args->levels, "levels MIN:MAX:STEP or a list a,b,c, kPa")
+  grid->add_option("--levels", args->levels,
+                   "levels MIN:MAX:STEP or a list a,b,c, kPa; not given: six evenly spaced "
+                   "across the rig's limits (0:200:40 on 0:200)")
       ->capture_default_str();
-  grid->callback([args] {
+  grid->callback([args, grid] {
     GridProtocol protocol;
-    protocol.levels_kpa = ParseLevels(args->levels, "--levels");
+    if (grid->count("--levels") > 0) protocol.levels_kpa = ParseLevels(args->levels, "--levels");
     protocol.repeats = args->repeats;
     CollectInto(*args, [&](Rig& rig, CollectSink* sink) { return CollectGrid(rig, protocol, sink); });
   });

@@ -2,6 +2,9 @@
 // reproducibility, and clean failures that leave nothing behind.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <set>
+
 #include "core/dataset.h"
 #include "test_util.h"
 
@@ -35,6 +38,23 @@ TEST(CollectCliTest, GridWritesReadableSamplesReproducibly) {
   EXPECT_EQ(ReadSamples(dir / "c.csv").rows.size(), 8u);
 }
 
+TEST(CollectCliTest, GridLevelsFollowTheLimitsUnlessGiven) {
+  ScratchDir dir;
+  ASSERT_EQ(RunSoftik("collect grid --out d.csv --ideal --repeats 1 --limits 0:150", dir.path()).status, 0);
+  std::set<double> levels;
+  for (const auto& row : ReadSamples(dir / "d.csv").rows) levels.insert(row.pressures_kpa[0]);
+  EXPECT_EQ(levels, (std::set<double>{0, 30, 60, 90, 120, 150}));
+  // On the default limits, the paper's grid (CLI.md's 0:200:40).
+  ASSERT_EQ(RunSoftik("collect grid --out e.csv --ideal --repeats 1", dir.path()).status, 0);
+  levels.clear();
+  for (const auto& row : ReadSamples(dir / "e.csv").rows) levels.insert(row.pressures_kpa[0]);
+  EXPECT_EQ(levels, (std::set<double>{0, 40, 80, 120, 160, 200}));
+  // Given levels are taken as given, and refused beyond the limits.
+  const auto r = RunSoftik("collect grid --out f.csv --repeats 1 --limits 0:150 --levels 0:200:40", dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "f.csv"));
+}
+
 TEST(CollectCliTest, BadRigConfigExitsTwoNamingTheSpotAndWritesNothing) {
   ScratchDir dir;
   testing::WriteText(dir / "rig.json", "{\n  \"material\": {\"yeoh_c1_mpa\": 0.04,}\n}\n");
@@ -64,7 +84,7 @@ TEST(CollectCliTest, GoodRigConfigIsUsedAndNamedInTheProvenance) {
 TEST(CollectCliTest, BadUsageExitsTwo) {
   ScratchDir dir;
   for (const char* args : {"collect grid", "collect grid --out x.csv --rig nonsense",
-                           "collect grid --out x.csv --limits 0:150",
+                           "collect grid --out x.csv --limits 0:150 --levels 0:200:40",
                            "collect grid --out x.csv --levels 0:200",
                            "collect grid --out x.csv --repeats 0",
                            "collect elongation --out x.csv --limits 5:1", "collect"}) {
