@@ -404,7 +404,7 @@ void RegisterStudy(CLI::App& app) {
     std::cout << "  (the paper: bp 5.17 / 9.35 mm, 2.46 %; analytical 6.34 / 12.96 mm, 3.09 %; R^2 0.9767)\n";
     std::cout << "study finished in " << Fixed(r.seconds, 1) << " s\n";
     std::cout << "report: " << r.out_dir << "/report.html (and report.md, table1.csv, metrics.json)\n";
-    std::cout << "best model: " << r.best_path << " (softik drive --model best)\n";
+    std::cout << "best model: " << r.best_model << ", " << r.best_path << " (softik drive --model best)\n";
     if (!r.pointer_error.empty()) {
       std::cerr << "softik: warning: could not record the study for --model best: " << r.pointer_error << "\n";
     }

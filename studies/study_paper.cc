@@ -431,6 +431,28 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   const BeyondResult beyond = RunBeyond(beyond_inputs, options.beyond);
   stage("beyond");
 
+  // 6c. The best model for the rig: every model driven to the measured tips
+  // of the validation rows (held out of every fit; never the test rows or
+  // the figure-8), the lowest mean position error wins, ties to the first.
+  std::vector<double> validation_mean_mm(models.size(), 0.0);
+  std::size_t best_index = 0;
+  {
+    const std::vector<Vec3>& targets = data.validation.tips_mm;
+    std::vector<std::vector<Prediction>> vplans(models.size());
+    ParallelFor(models.size(), options.threads,
+                [&](std::size_t m) { vplans[m] = models[m].model->PredictBatch(targets); });
+    Progress bar("validation drive", models.size() * targets.size());
+    for (std::size_t m = 0; m < models.size(); ++m) {
+      const std::vector<RunRow> run = DrivePlan(targets, vplans[m], *rig, options.drive, &bar);
+      double sum = 0.0;
+      for (const RunRow& row : run) sum += row.error_mm;
+      validation_mean_mm[m] = run.empty() ? 0.0 : sum / static_cast<double>(run.size());
+      if (validation_mean_mm[m] < validation_mean_mm[best_index]) best_index = m;
+    }
+  }
+  const std::string best_model = models[best_index].name;
+  stage("best model");
+
   // 7. Files: models, runs, evaluations, sweeps; Table 1 from them.
   const std::string samples_sha = inputs[0].sha256, elongation_sha = inputs[1].sha256;
   for (std::size_t m = 0; m < models.size(); ++m) {
@@ -470,7 +492,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                                {"model " + models[m].name + ": test rows of the paper split, " +
                                 samples_name}));
   }
-  WriteFileAtomic(staging / "best.json", ReadFileOrThrow(staging / "models/bp.json"));
+  WriteFileAtomic(staging / "best.json", ReadFileOrThrow(staging / models[best_index].file));
   MakeDirectories(staging / "beyond");
   for (const auto& [name, text] : beyond.files) WriteFileAtomic(staging / name, text);
   ojson hidden_best = {{"trainer", hidden_choice.trainer}, {"hidden", hidden_choice.hidden},
@@ -549,8 +571,18 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                 Fixed(row_of("analytical").position.mean_mm, 2) + " mm: the BP network is " +
                 (bp_ahead ? "ahead of the analytical model, as in the paper"
                           : "NOT ahead of the analytical model, unlike the paper") +
-                " (5.17 mm against 6.34 mm). The best model for the rig (the chosen BP network) is in `best.json`; "
-                "drive with it by `softik drive --model best`.");
+                " (5.17 mm against 6.34 mm).");
+    {
+      std::string driven;
+      for (std::size_t m = 0; m < models.size(); ++m) {
+        driven += (m == 0 ? "" : ", ") + models[m].name + " " + Fixed(validation_mean_mm[m], 2) + " mm";
+      }
+      s.Paragraph("The best model for the rig is " + best_model + ", in `best.json` (drive with it by "
+                  "`softik drive --model best`): chosen by driving every model to the measured tips of the " +
+                  std::to_string(data.validation.size()) +
+                  " validation rows, held out of every fit, and taking the lowest mean position error (" +
+                  driven + "); the test rows and the figure-8 play no part in the choice.");
+    }
     ReportTable t;
     t.header = {"model", "mean (mm)", "max (mm)", "std (mm)", "mean (% of length)", "MAPE (%)",
                 "max APE (%)", "R^2"};
@@ -697,7 +729,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                 "stored by index. The one exception is `timing.json`, which holds wall times and is "
                 "outside that promise; no other file holds a time.");
     s.List({"`report.md`, `report.html` (self-contained: figures embedded), `table1.csv`, `metrics.json`",
-            "`best.json`: the chosen BP network (`softik drive --model best` or `--model DIR`)",
+            "`best.json`: the best model for the rig, chosen on the validation rows' drives (`softik drive "
+            "--model best` or `--model DIR`)",
             "`models/`: every model file; `runs/`: the drives; `eval/`: test-row predictions",
             "`sweeps/`: every training of Figs. 5 and 6 (`hidden.json`, `lr.json`, CSV)",
             "`data/`: samples, elongation run, figure-8 targets; `figures/`: the SVG figures (gnuplot)",
@@ -808,7 +841,10 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                           {"max_ape_pct_below", Num(v.max_ape_pct_bound)}, {"r2", Num(v.r2)}});
   }
   j["bp_ahead_of_analytical"] = bp_ahead;
-  j["best_model"] = "bp";
+  j["best_model"] = best_model;
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    j["best_model_validation_mean_mm"][models[m].name] = Num(validation_mean_mm[m]);
+  }
   j["best_file"] = "best.json";
   j["beyond"] = beyond.metrics;
   for (const std::string& format : ReporterFormats()) {
@@ -828,7 +864,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   staging.Commit({"report.md", "report.html"});
 
   result.table1 = table1;
-  result.best_model = "bp";
+  result.best_model = best_model;
   result.best_path = options.out_dir + "/best.json";
   if (!options.pointer_path.empty()) {
     // The study itself is done; a pointer that cannot be written is a warning.

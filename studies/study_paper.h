@@ -10,7 +10,8 @@
 //   PaperStudyResult r = RunPaperStudy(o);   // r.table1, r.best_path, ...
 //
 // DIR/ holds report.md, report.html (self-contained), table1.csv,
-// metrics.json, best.json (the chosen BP network), timing.json (wall times,
+// metrics.json, best.json (the model with the lowest position error when
+// driven to the validation rows' tips), timing.json (wall times,
 // the one file outside the byte-for-byte promise), data/ (samples.csv,
 // elongation.csv, figure8.csv), models/MODEL.json, runs/MODEL.csv (drives,
 // DATA.md's run format), eval/MODEL.csv (test-row predictions beside the
@@ -81,7 +82,7 @@ struct PaperStudyOptions {
 struct PaperStudyResult {
   std::string out_dir;
   std::vector<Table1Row> table1;
-  std::string best_model;   // "bp"
+  std::string best_model;   // Table 1's name of the model in best.json (lowest validation drive error)
   std::string best_path;    // DIR/best.json
   double seconds = 0.0;     // wall time
   std::vector<std::pair<std::string, double>> stage_seconds;

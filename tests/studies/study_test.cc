@@ -233,9 +233,33 @@ TEST_F(StudyTest, DriveWithTheModelTheStudyChose) {
   unsetenv("SOFTIK_STATE_DIR");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["kind"], "bp");
+  const auto metrics = nlohmann::json::parse(ReadText(dir / "s/metrics.json"));
+  const auto chosen = nlohmann::json::parse(ReadText(dir / "s/best.json"));
+  EXPECT_EQ(j["kind"], chosen["kind"]) << metrics["best_model"];
   EXPECT_EQ(j["n"], 11);
   EXPECT_NE(ReadText(dir / "run2.csv").find("best.json"), std::string::npos);
+}
+
+TEST_F(StudyTest, BestModelHasTheLowestValidationDriveError) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  const auto metrics = nlohmann::json::parse(ReadText((Root() / "one/metrics.json").string()));
+  const auto& errors = metrics["best_model_validation_mean_mm"];
+  ASSERT_EQ(errors.size(), 4u) << errors.dump();
+  std::string lowest;
+  double lowest_mm = 1e300;
+  for (const char* name : {"bp", "analytical", "inversion-bp", "inversion-analytical"}) {
+    ASSERT_TRUE(errors.contains(name)) << name;
+    const double mm = errors[name].get<double>();
+    EXPECT_GT(mm, 0.0) << name;
+    EXPECT_LT(mm, 100.0) << name;
+    if (mm < lowest_mm) lowest = name, lowest_mm = mm;
+  }
+  EXPECT_EQ(metrics["best_model"], lowest);
+  // best.json is that model's file, byte for byte, and the report says which it is.
+  EXPECT_EQ(ReadText((Root() / "one/best.json").string()),
+            ReadText((Root() / ("one/models/" + lowest + ".json")).string()));
+  EXPECT_NE(ReadText((Root() / "one/report.md").string()).find("The best model for the rig is " + lowest),
+            std::string::npos);
 }
 
 TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
