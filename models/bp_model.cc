@@ -31,7 +31,9 @@ std::string BpInverseModel::name() const {
 InverseModel::Raw BpInverseModel::PredictRaw(const Vec3& tip_mm) const {
   Raw raw;
   raw.pressures_kpa = network_.Evaluate(tip_mm);  // eq. (8)
-  raw.reachable = true;
+  // A target outside the tips the network was trained on is one it cannot
+  // vouch for: its answer is an extrapolation, reported unreachable.
+  raw.reachable = network_.InInputRange(tip_mm);
   return raw;
 }
 

@@ -17,6 +17,9 @@
 namespace softik {
 
 // Network inputs: tip (x, y, z mm); outputs: pressures (p1, p2, p3 kPa).
+// A target outside the network's input range (the training tips' box plus
+// its margin, bp_network.h) is reported unreachable: the network has no
+// forward check, and there it would extrapolate.
 class BpInverseModel final : public InverseModel {
  public:
   BpInverseModel(BpNetwork network, const PressureLimits& limits);

@@ -82,6 +82,23 @@ Standardisation Standardisation::Of(const std::vector<Vec3>& rows) {
   return s;
 }
 
+InputRange InputRange::Of(const std::vector<Vec3>& rows) {
+  if (rows.empty()) throw InputError("input range: no rows");
+  InputRange r;
+  r.min = r.max = rows.front();
+  for (const auto& x : rows) {
+    r.min = r.min.cwiseMin(x);
+    r.max = r.max.cwiseMax(x);
+  }
+  return r;
+}
+
+bool InputRange::Contains(const Vec3& x) const {
+  if (!x.allFinite()) return false;
+  const Vec3 margin = kInputRangeMargin * (max - min);
+  return (x.array() >= (min - margin).array()).all() && (x.array() <= (max + margin).array()).all();
+}
+
 bool Standardisation::IsValid(std::string* error) const {
   if (!AllFinite(mean) || !AllFinite(stddev)) {
     if (error) *error = "standardisation: mean and stddev must be finite";
@@ -263,6 +280,10 @@ void BpNetwork::ToJson(nlohmann::json* j) const {
   (*j)["input_stddev"] = ToArray(input_.stddev);
   (*j)["output_mean"] = ToArray(output_.mean);
   (*j)["output_stddev"] = ToArray(output_.stddev);
+  if (input_range_.has_value()) {
+    (*j)["input_min"] = ToArray(input_range_->min);
+    (*j)["input_max"] = ToArray(input_range_->max);
+  }
   (*j)["v"] = v;
   (*j)["b"] = b;
   (*j)["w"] = w;
@@ -296,6 +317,16 @@ BpNetwork BpNetwork::FromJson(const nlohmann::json& j, const std::string& path) 
   params.insert(params.end(), beta.begin(), beta.end());
   BpNetwork net(m, in, out);
   net.set_parameters(params);
+  // Optional (files written before softik recorded it have neither key).
+  if (j.contains("input_min") || j.contains("input_max")) {
+    InputRange range;
+    range.min = ReadVec3(j, "input_min", path);
+    range.max = ReadVec3(j, "input_max", path);
+    if (!(range.min.array() <= range.max.array()).all()) {
+      throw BodyError(path, "'input_min' must not exceed 'input_max'");
+    }
+    net.set_input_range(range);
+  }
   return net;
 }
 

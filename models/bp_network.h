@@ -8,6 +8,7 @@
 //   Vec3 p_kpa = net.Evaluate(tip_mm, &dp_dtip);  // fast: no allocation
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,18 @@ struct Standardisation {
   bool IsValid(std::string* error) const;
 };
 
+// The bounding box of a network's training inputs, widened by
+// kInputRangeMargin of its size on every axis: the inputs the network was
+// fitted around. Outside it the network extrapolates.
+struct InputRange {
+  static constexpr double kInputRangeMargin = 0.1;
+  Vec3 min = Vec3::Zero();
+  Vec3 max = Vec3::Zero();
+
+  static InputRange Of(const std::vector<Vec3>& rows);  // at least one row
+  bool Contains(const Vec3& x) const;
+};
+
 class BpNetwork {
  public:
   BpNetwork() = default;  // empty (hidden() == 0); Evaluate must not be called
@@ -45,6 +58,14 @@ class BpNetwork {
   // Throws a runtime Error if the size is not num_parameters().
   void set_parameters(const std::vector<double>& params);
   const Standardisation& input_standardisation() const { return input_; }
+  // The training inputs' range, when known (trained by softik, or read from a
+  // file that has "input_min" and "input_max").
+  const std::optional<InputRange>& input_range() const { return input_range_; }
+  void set_input_range(const InputRange& range) { input_range_ = range; }
+  // False only when the range is known and `input` (raw) lies outside it.
+  bool InInputRange(const Vec3& input) const {
+    return !input_range_.has_value() || input_range_->Contains(input);
+  }
   const Standardisation& output_standardisation() const { return output_; }
 
   // Raw input -> raw output (e.g. tip mm -> pressures kPa). Fills
@@ -83,6 +104,7 @@ class BpNetwork {
   Standardisation input_;
   Standardisation output_;
   std::vector<double> params_;
+  std::optional<InputRange> input_range_;
 };
 
 }  // namespace softik

@@ -27,6 +27,19 @@ std::string EnsembleModel::name() const {
          std::to_string(members_.front().hidden()) + "-3";
 }
 
+namespace {
+
+// As BpInverseModel: a target is vouched for when it lies among the tips
+// some member was trained on.
+bool InAnyMembersRange(const std::vector<BpNetwork>& members, const Vec3& tip_mm) {
+  for (const BpNetwork& m : members) {
+    if (m.InInputRange(tip_mm)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void EnsembleModel::Moments(const Vec3& tip_mm, Vec3* mean, Vec3* stddev) const {
   Vec3 sum = Vec3::Zero();
   Vec3 sum_sq = Vec3::Zero();
@@ -52,7 +65,7 @@ EnsemblePrediction EnsembleModel::PredictWithUncertainty(const Vec3& tip_mm) con
   EnsemblePrediction out;
   Vec3 mean, sd;
   Moments(tip_mm, &mean, &sd);
-  out.prediction = ApplyLimits(limits(), mean, true);
+  out.prediction = ApplyLimits(limits(), mean, InAnyMembersRange(members_, tip_mm));
   out.uncertainty_kpa = sd;
   // NaN spread (a non-finite target) is flagged too.
   out.high_uncertainty = !(sd.maxCoeff() <= flag_threshold_kpa_);
@@ -63,7 +76,7 @@ InverseModel::Raw EnsembleModel::PredictRaw(const Vec3& tip_mm) const {
   Raw raw;
   Vec3 sd;
   Moments(tip_mm, &raw.pressures_kpa, &sd);
-  raw.reachable = true;
+  raw.reachable = InAnyMembersRange(members_, tip_mm);
   return raw;
 }
 

@@ -44,7 +44,7 @@ InverseModel::Raw HysteresisModel::PredictRawFrom(const Vec3& tip_mm,
                                                   const Vec3& previous_kpa) const {
   Raw raw;
   raw.pressures_kpa = Evaluate(tip_mm, previous_kpa);
-  raw.reachable = true;
+  raw.reachable = network_.InInputRange(tip_mm);  // as BpInverseModel
   return raw;
 }
 

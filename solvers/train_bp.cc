@@ -36,6 +36,7 @@ BpNetwork TrainBpNetwork(const std::vector<Vec3>& inputs, const std::vector<Vec3
     data.targets.push_back(out.Apply(outputs[n]));
   }
   BpNetwork network(options.hidden, in, out);
+  network.set_input_range(InputRange::Of(inputs));
   TrainingSummary local;
   trainer->Train(data, &network, summary != nullptr ? summary : &local);
   return network;

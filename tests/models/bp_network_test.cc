@@ -251,5 +251,53 @@ TEST(BpInverseModel, EveryPredictionIsWithinTheLimits) {
   EXPECT_EQ(nan.status, PredictionStatus::kUnreachable);
 }
 
+TEST(InputRange, BoxOfTheRowsWidenedByTheMargin) {
+  const InputRange r = InputRange::Of({Vec3(0, -10, 200), Vec3(20, 10, 240), Vec3(5, 0, 220)});
+  EXPECT_EQ(r.min, Vec3(0, -10, 200));
+  EXPECT_EQ(r.max, Vec3(20, 10, 240));
+  // Margin: 10 % of the box's size on each axis (x: 2 mm, y: 2 mm, z: 4 mm).
+  EXPECT_TRUE(r.Contains(Vec3(10, 0, 220)));
+  EXPECT_TRUE(r.Contains(Vec3(21.9, -11.9, 243.9)));
+  EXPECT_FALSE(r.Contains(Vec3(22.1, 0, 220)));
+  EXPECT_FALSE(r.Contains(Vec3(10, 0, 195.9)));
+  EXPECT_FALSE(r.Contains(Vec3(NAN, 0, 220)));
+}
+
+TEST(BpInverseModel, TargetsOutsideTheTrainingTipsAreUnreachableWithSafePressures) {
+  const Pairs grid = testing::SyntheticGrid();
+  BpNetwork net = RandomNetwork(5, 3);
+  net.set_input_range(InputRange::Of(grid.tips_mm));
+  const PressureLimits limits{0.0, 200.0};
+  const BpInverseModel model(net, limits);
+  for (const Vec3& tip : grid.tips_mm) {
+    EXPECT_NE(model.Predict(tip).status, PredictionStatus::kUnreachable) << tip.transpose();
+  }
+  for (const Vec3& far : {Vec3(1000, 0, 200), Vec3(0, 0, -300), Vec3(0, 1e300, 200)}) {
+    const Prediction p = model.Predict(far);
+    EXPECT_EQ(p.status, PredictionStatus::kUnreachable) << far.transpose();
+    EXPECT_TRUE(limits.Contains(p.pressures_kpa));
+  }
+  // The range survives the model file; a network without one (older files)
+  // vouches for every finite target.
+  nlohmann::json j;
+  net.ToJson(&j);
+  const BpNetwork back = BpNetwork::FromJson(nlohmann::json::parse(j.dump()), "net.json");
+  ASSERT_TRUE(back.input_range().has_value());
+  EXPECT_EQ(back.input_range()->min, net.input_range()->min);
+  EXPECT_EQ(back.input_range()->max, net.input_range()->max);
+  j.erase("input_min");
+  j.erase("input_max");
+  const BpNetwork old = BpNetwork::FromJson(j, "old.json");
+  EXPECT_FALSE(old.input_range().has_value());
+  EXPECT_TRUE(old.InInputRange(Vec3(1000, 0, 200)));
+  j = nlohmann::json();
+  net.ToJson(&j);
+  j.erase("input_max");
+  EXPECT_THROW(BpNetwork::FromJson(j, "half.json"), Error);
+  net.ToJson(&j);
+  j["input_min"] = {1e9, 1e9, 1e9};
+  EXPECT_THROW(BpNetwork::FromJson(j, "inverted.json"), Error);
+}
+
 }  // namespace
 }  // namespace softik

@@ -82,7 +82,8 @@ TEST_F(BpCliTest, TrainEvaluatePredict) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(ReadText(dir_ / "bp.json"), ReadText(dir_ / "bp2.json"));
 
-  // Targets far outside the workspace are clipped to the limits.
+  // A target far outside the tips the network was trained on is reported
+  // unreachable, with pressures still within the limits; one among them is not.
   WriteText(dir_ / "targets.csv", "x_mm,y_mm,z_mm\n0,0,200\n10,-20,210\n500,500,-100\n");
   r = RunSoftik("predict --model bp.json --targets targets.csv --out p.csv", dir_.path());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -90,7 +91,8 @@ TEST_F(BpCliTest, TrainEvaluatePredict) {
   ASSERT_EQ(rows.size(), 3u);
   const PressureLimits limits{0, 200};
   for (const auto& row : rows) EXPECT_TRUE(limits.Contains(row.prediction.pressures_kpa));
-  EXPECT_EQ(rows[2].prediction.status, PredictionStatus::kClamped);
+  EXPECT_NE(rows[1].prediction.status, PredictionStatus::kUnreachable);
+  EXPECT_EQ(rows[2].prediction.status, PredictionStatus::kUnreachable);
 }
 
 TEST_F(BpCliTest, GradientDescentWithLimits) {
