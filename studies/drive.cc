@@ -1,5 +1,6 @@
 #include "studies/drive.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "core/csv.h"
@@ -15,9 +16,21 @@ bool DriveOptions::IsValid(std::string* error) const {
   return true;
 }
 
+void RequireOverlappingLimits(const PressureLimits& model_limits, const PressureLimits& rig_limits) {
+  PressureLimits both;
+  both.min_kpa = std::max(model_limits.min_kpa, rig_limits.min_kpa);
+  both.max_kpa = std::min(model_limits.max_kpa, rig_limits.max_kpa);
+  std::string why;
+  if (!both.IsValid(&why)) {
+    throw InputError("drive: the model's limits " + model_limits.ToString() + " kPa and the rig's " +
+                     rig_limits.ToString() + " kPa do not overlap; no pressure satisfies both");
+  }
+}
+
 std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector<Vec3>& targets_mm,
                           const DriveOptions& options, Progress* progress) {
   if (targets_mm.empty()) throw InputError("drive: no targets");
+  RequireOverlappingLimits(model.limits(), rig.limits());
   return DrivePlan(targets_mm, model.PredictPath(targets_mm), rig, options, progress);
 }
 

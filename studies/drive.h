@@ -23,10 +23,16 @@ struct DriveOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Drives `rig` along `targets_mm`. A prediction outside the rig's own limits
-// (a model made for wider limits) is clipped to them and marked clamped, so
-// nothing above the limits is ever commanded. Ticks `progress` once per
-// waypoint when non-null.
+// Throws an input Error naming both limits when the model's and the rig's
+// pressure limits do not overlap (their intersection is not a valid range).
+void RequireOverlappingLimits(const PressureLimits& model_limits, const PressureLimits& rig_limits);
+
+// Drives `rig` along `targets_mm`. Refuses, before commanding anything (an
+// input Error, RequireOverlappingLimits), a model whose limits do not overlap
+// the rig's. A prediction outside the rig's own limits (a model made for
+// other, overlapping limits) is clipped to them and marked clamped, so
+// nothing outside the rig's limits is ever commanded and every command stays
+// within the model's. Ticks `progress` once per waypoint when non-null.
 std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector<Vec3>& targets_mm,
                           const DriveOptions& options, Progress* progress = nullptr);
 // The same with the model's answers already computed (`plan[i]` for

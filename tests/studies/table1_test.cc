@@ -43,6 +43,34 @@ TEST(Drive, NeverCommandsAboveTheRigsLimits) {
   EXPECT_NEAR(run[1].error_mm, 1.0, 1e-6);  // the rig's offset
 }
 
+TEST(Drive, RefusesAModelWhoseLimitsMissTheRigsBeforeCommandingAnything) {
+  // A model made for 20:180 kPa driving a rig limited to 0:10 kPa: clipping to
+  // the rig would command pressures outside the model's limits.
+  const AnalyticalInverseModel model(AnalyticalParameters{}, PressureLimits{20, 180});
+  AnalyticalRig rig(PressureLimits{0, 10});
+  const std::vector<Vec3> targets = {Vec3(0, 0, 212)};
+  try {
+    Drive(model, rig, targets, DriveOptions{});
+    FAIL() << "expected an input error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    EXPECT_NE(std::string(e.what()).find("20:180"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("0:10"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(rig.commands().empty());
+  EXPECT_EQ(rig.vents(), 0);
+}
+
+TEST(Drive, OverlappingLimitsAreClippedToTheRigsAndMarkedClamped) {
+  // 20:180 against 0:100 overlap on 20:100: driven, clipped to the rig.
+  const AnalyticalInverseModel model(AnalyticalParameters{}, PressureLimits{20, 180});
+  AnalyticalRig rig(PressureLimits{0, 100});
+  const std::vector<RunRow> run = Drive(model, rig, {Vec3(0, -60, 200)}, DriveOptions{});
+  ASSERT_EQ(run.size(), 1u);
+  EXPECT_EQ(run[0].status, PredictionStatus::kClamped);
+  for (const Vec3& c : rig.commands()) EXPECT_TRUE(PressureLimits(20, 100).Contains(c));
+}
+
 TEST(Drive, CommentsCarryTheLengthAtRest) {
   const AnalyticalInverseModel model(AnalyticalParameters{}, PressureLimits{});
   AnalyticalRig rig;
