@@ -49,25 +49,35 @@ ojson Num(double v) {
   return v;
 }
 
-// The study's work directory, DIR/.partial-XXXXXX, moved into DIR by Commit()
-// and removed if the study fails first.
+// The study's work directory, DIR/.partial-XXXXXX, moved into DIR by Commit().
+// If the study fails first it is removed, and so are DIR and any of its
+// parents that this class created (a DIR that existed before is left as it
+// was).
 class Staging {
  public:
   explicit Staging(const std::string& out_dir) : out_dir_(out_dir) {
-    MakeDirectories(out_dir_);
-    std::string pattern = (fs::path(out_dir_) / ".partial-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) {
-      throw RuntimeError("cannot create a work directory in " + out_dir_);
-    }
-    path_ = pattern;
-    for (const char* sub : {"data", "models", "runs", "eval", "sweeps", "figures"}) {
-      MakeDirectories(path_ + "/" + sub);
-    }
-  }
-  ~Staging() {
+    // The directories MakeDirectories is about to create, deepest first.
     std::error_code ec;
-    fs::remove_all(path_, ec);
+    for (fs::path p = fs::path(out_dir_); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+      created_.push_back(p);
+      if (p == p.parent_path()) break;
+    }
+    try {
+      MakeDirectories(out_dir_);
+      std::string pattern = (fs::path(out_dir_) / ".partial-XXXXXX").string();
+      if (::mkdtemp(pattern.data()) == nullptr) {
+        throw RuntimeError("cannot create a work directory in " + out_dir_);
+      }
+      path_ = pattern;
+      for (const char* sub : {"data", "models", "runs", "eval", "sweeps", "figures"}) {
+        MakeDirectories(path_ + "/" + sub);
+      }
+    } catch (...) {
+      Discard();
+      throw;
+    }
   }
+  ~Staging() { Discard(); }
   Staging(const Staging&) = delete;
   Staging& operator=(const Staging&) = delete;
 
@@ -90,11 +100,21 @@ class Staging {
       fs::rename(from, to, ec);
       if (ec) throw RuntimeError("cannot move " + from.string() + " to " + to.string() + ": " + ec.message());
     }
+    created_.clear();  // DIR now holds the study: keep it
   }
 
  private:
+  // Removes the work directory, then each directory in created_ that is
+  // empty (fs::remove leaves a non-empty one alone).
+  void Discard() noexcept {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove_all(path_, ec);
+    for (const fs::path& p : created_) fs::remove(p, ec);
+  }
+
   std::string out_dir_;
   std::string path_;
+  std::vector<fs::path> created_;  // deepest first
 };
 
 struct InputFile {

@@ -293,13 +293,39 @@ TEST(Study, FailureLeavesNothingHalfWritten) {
                 dir.path());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("bad.csv:2:"), std::string::npos) << r.err;
-  ASSERT_TRUE(fs::exists(dir.path() / "s"));
-  EXPECT_TRUE(fs::is_empty(dir.path() / "s")) << "a failed study must leave no files, not even its work directory";
+  EXPECT_FALSE(fs::exists(dir.path() / "s")) << "a failed study must leave no files, not even its --out directory";
   r = RunSoftik("study paper --out s --data only-samples.csv", dir.path());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--elongation"), std::string::npos) << r.err;
   r = RunSoftik("study paper --out s --repeats 0", dir.path());
   EXPECT_EQ(r.status, 2);
+}
+
+TEST(Study, FailureLeavesNoNewDirectoryAndAnOldOneAsItWas) {
+  ScratchDir dir;
+  softik::testing::WriteText(dir / "bad.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,1,2,oops\n");
+  softik::testing::WriteText(dir / "elong.csv", "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,210\n");
+  const std::string data = std::string(" ") + kSmall + " --data bad.csv --elongation elong.csv";
+  // A nested --out whose parents do not exist either: none of them is left.
+  auto r = RunSoftik("study paper --out new/deeper/s" + data, dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("bad.csv:2:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "new"));
+  // An --out that existed before, holding a file, stays exactly as it was.
+  fs::create_directories(dir.path() / "old/keep");
+  softik::testing::WriteText(dir / "old/keep/note.txt", "mine\n");
+  r = RunSoftik("study paper --out old" + data, dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(Tree(dir.path() / "old"), (std::map<std::string, std::string>{{"keep/note.txt", "mine\n"}}));
+  std::vector<std::string> entries;
+  for (const auto& e : fs::directory_iterator(dir.path() / "old")) entries.push_back(e.path().filename().string());
+  EXPECT_EQ(entries, std::vector<std::string>{"keep"});
+  // An existing empty --out stays, empty.
+  fs::create_directories(dir.path() / "empty");
+  r = RunSoftik("study paper --out empty" + data, dir.path());
+  EXPECT_EQ(r.status, 2);
+  ASSERT_TRUE(fs::is_directory(dir.path() / "empty"));
+  EXPECT_TRUE(fs::is_empty(dir.path() / "empty"));
 }
 
 TEST(Study, TrajectoryAndSweepCommands) {
