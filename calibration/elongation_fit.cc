@@ -77,6 +77,7 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
                      " rows, got " + std::to_string(n));
   }
   double p_min = std::numeric_limits<double>::infinity(), p_max = -p_min;
+  double l_min = p_min, l_max = -p_min;
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(pressures_kpa[i]) || !std::isfinite(lengths_mm[i])) {
       throw InputError("calibration: row " + std::to_string(i + 1) + " is not finite");
@@ -88,9 +89,23 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
     }
     p_min = std::min(p_min, pressures_kpa[i]);
     p_max = std::max(p_max, pressures_kpa[i]);
+    l_min = std::min(l_min, lengths_mm[i]);
+    l_max = std::max(l_max, lengths_mm[i]);
   }
   if (!(p_max > p_min)) {
-    throw InputError("calibration: the run needs at least two distinct pressures");
+    throw InputError("calibration: every row has the pressure " + Format("%.6g", p_min, 0) +
+                     " kPa; the fit needs at least two distinct pressures");
+  }
+  if (options.fit_l0 && !(l_max > l_min)) {
+    throw InputError("calibration: every row has the chamber length " + Format("%.6g", l_min, 0) +
+                     " mm (z_mm - cap_mm); k and l0 cannot be identified without lengths that "
+                     "change with pressure");
+  }
+  if (!options.fit_l0 && l_min == options.geometry.l0_mm && l_max == options.geometry.l0_mm) {
+    throw InputError("calibration: every row has the chamber length l0 = " +
+                     Format("%.6g", l_min, 0) +
+                     " mm (z_mm - cap_mm); with l0 fixed, k cannot be identified without rows "
+                     "that stretch the chambers");
   }
 
   // Start: l0 from the rows at the lowest pressure, extrapolated to 0 kPa with
@@ -192,8 +207,12 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
     blocks.emplace_back(&l0_param, &l0_param);
   }
   if (!covariance.Compute(blocks, &problem)) {
-    throw RuntimeError("calibration: the fit's covariance is rank deficient (are the lengths "
-                       "all equal?)");
+    // The data do not determine the parameters (e.g. no row stretches the
+    // chambers away from l0): bad input, not a solver failure.
+    throw InputError("calibration: the data cannot identify " +
+                     std::string(options.fit_l0 ? "k and l0" : "k") +
+                     " (the fit's covariance is rank deficient: the lengths do not change "
+                     "enough with pressure)");
   }
   const double s2 = n > n_params ? ssr / (n - n_params) : 0.0;
   double var = 0.0;

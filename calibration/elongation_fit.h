@@ -64,8 +64,9 @@ struct CalibrationResult {
 };
 
 // Fits rows (commanded pressure, chamber length). Throws an input Error for
-// invalid options, fewer rows than parameters + 1, or non-positive lengths, and
-// a runtime Error when Ceres fails or the covariance is rank deficient.
+// invalid options, fewer rows than parameters + 1, non-positive lengths, and
+// data that cannot identify the parameters (one pressure only, one length
+// only, a rank-deficient covariance), and a runtime Error when Ceres fails.
 CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
                                       const std::vector<double>& lengths_mm,
                                       const CalibrationOptions& options);

@@ -126,6 +126,28 @@ TEST(CalibrateCli, BadInputExitsTwoNamingTheFileAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(dir / "a.json"));
 }
 
+TEST(CalibrateCli, DataThatCannotIdentifyTheParametersExitsTwoNamingTheFile) {
+  ScratchDir dir;
+  // Every length the same: k and l0 cannot both be fitted.
+  WriteText(dir / "flat.csv",
+            "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n0,0,0,0,0,215\n20,20,20,0,0,215\n"
+            "40,40,40,0,0,215\n60,60,60,0,0,215\n");
+  auto r = RunSoftik("calibrate --data flat.csv --out a.json", dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("softik: error: flat.csv: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("length"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  // Every pressure the same.
+  WriteText(dir / "still.csv",
+            "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n50,50,50,0,0,215\n50,50,50,0,0,216\n"
+            "50,50,50,0,0,217\n");
+  r = RunSoftik("calibrate --data still.csv --out a.json", dir.path());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("softik: error: still.csv: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("pressure"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.json"));
+}
+
 // Samples pressures -> tip from the analytical law on a 0..200 step 40 grid.
 std::string GridCsv() {
   AnalyticalParameters law;

@@ -190,5 +190,25 @@ TEST(ElongationFit, RefusesBadInput) {
   }
 }
 
+TEST(ElongationFit, DataThatCannotIdentifyTheParametersIsAnInputError) {
+  const auto kind_of = [](const std::vector<double>& p, const std::vector<double>& l,
+                          const CalibrationOptions& o) {
+    try {
+      CalibrateElongation(p, l, o);
+    } catch (const Error& e) {
+      return e.kind();
+    }
+    ADD_FAILURE() << "expected an Error";
+    return ErrorKind::kRuntime;
+  };
+  CalibrationOptions o;
+  EXPECT_EQ(kind_of({0, 20, 40, 60}, {215, 215, 215, 215}, o), ErrorKind::kInput);  // lengths equal
+  EXPECT_EQ(kind_of({50, 50, 50}, {210, 211, 212}, o), ErrorKind::kInput);           // pressures equal
+  // l0 fixed, every length at l0: no stretch, so k is not identified.
+  o.fit_l0 = false;
+  EXPECT_EQ(kind_of({0, 20, 40}, {o.geometry.l0_mm, o.geometry.l0_mm, o.geometry.l0_mm}, o),
+            ErrorKind::kInput);
+}
+
 }  // namespace
 }  // namespace softik
