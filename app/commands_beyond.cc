@@ -14,6 +14,7 @@
 
 #include "app/cli_common.h"
 #include "app/commands.h"
+#include "app/train_command.h"
 #include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -42,7 +43,7 @@ std::unique_ptr<Rig> Make(const RigArgs& a, std::uint64_t seed) {
   return MakeRig(MakeRigOptions(a, seed));
 }
 
-struct TrainArgs {
+struct BeyondTrainArgs {
   std::string data, model, out, limits = "0:200", split = "paper";
   int hidden = 13, epochs = 500, members = 5, threads = 0;
   double goal = 0.01;
@@ -50,7 +51,7 @@ struct TrainArgs {
   bool json = false;
 };
 
-void RunTrain(const TrainArgs& a) {
+void RunTrain(const BeyondTrainArgs& a) {
   const PressureLimits limits = ParseLimits(a.limits, "--limits");
   const SampleFile samples = ReadSamples(a.data);
   const Pairs pairs = AverageRepetitions(samples);
@@ -70,7 +71,7 @@ void RunTrain(const TrainArgs& a) {
     eo.members = a.members;
     eo.num_threads = a.threads;
     EnsembleSummary s;
-    model = TrainEnsemble(train, eo, o, limits, &s);
+    model = WithProgress("train", [&] { return TrainEnsemble(train, eo, o, limits, &s); });
     j = {{"kind", "ensemble"}, {"members", s.members}, {"flag_threshold_kpa", s.flag_threshold_kpa},
          {"seconds", s.seconds}};
   } else if (a.model == "bp-hysteresis") {
@@ -81,7 +82,8 @@ void RunTrain(const TrainArgs& a) {
       if (keep.count({h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]})) rows.push_back(h);
     }
     HysteresisSummary s;
-    model = TrainHysteresisModel(rows, HysteresisOptions{}, o, limits, &s);
+    model = WithProgress("train",
+                         [&] { return TrainHysteresisModel(rows, HysteresisOptions{}, o, limits, &s); });
     j = {{"kind", "bp-hysteresis"},
          {"offset_kpa", {s.offset_kpa[0], s.offset_kpa[1], s.offset_kpa[2]}},
          {"delta_kpa", s.delta_kpa}, {"rows", s.rows}, {"train_loss", s.final_mse},
@@ -313,7 +315,7 @@ void RegisterBeyondCommands(CLI::App& app) {
   CLI::App* beyond = app.add_subcommand("beyond", "beyond the paper: closed loop, hysteresis, ensembles, global init");
   beyond->require_subcommand(1);
   {
-    auto a = std::make_shared<TrainArgs>();
+    auto a = std::make_shared<BeyondTrainArgs>();
     CLI::App* cmd = beyond->add_subcommand("train", "train an ensemble or a bp-hysteresis model");
     cmd->add_option("--data", a->data, "samples file in collection order (CSV, DATA.md)")->required();
     cmd->add_option("--model", a->model, "ensemble | bp-hysteresis")->required();

@@ -2,12 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
 
 #include "core/csv.h"
 #include "core/dataset.h"
+#include "models/analytical_model.h"
 #include "models/model_file.h"
 #include "test_util.h"
 
@@ -63,6 +65,42 @@ TEST(BeyondCli, TrainPredictWithUncertaintyAndDriveClosedLoop) {
   r = RunSoftik("drive --model h.json --targets path.csv --out bad.csv --closed-loop --max-iterations -1",
                 dir.path());
   EXPECT_EQ(r.status, 2) << r.err;
+}
+
+TEST(BeyondCli, TrainShowsProgressOnlyOnATerminal) {
+  ScratchDir dir;
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1)";
+  const char* exe = std::getenv("SOFTIK_EXE");
+  ASSERT_NE(exe, nullptr);
+  // A 3x3x3 grid with tips from the analytical law.
+  std::string grid = "p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm\n";
+  for (int a = 0; a <= 200; a += 100)
+    for (int b = 0; b <= 200; b += 100)
+      for (int c = 0; c <= 200; c += 100) {
+        const Vec3 tip = AnalyticalTipMm({}, Vec3(a, b, c));
+        grid += std::to_string(a) + "," + std::to_string(b) + "," + std::to_string(c) + "," +
+                std::to_string(tip.x()) + "," + std::to_string(tip.y()) + "," + std::to_string(tip.z()) + "\n";
+      }
+  testing::WriteText(dir / "g.csv", grid);
+  // script(1) gives the command a terminal on stderr.
+  auto on_tty = [&](const std::string& args) {
+    const std::string cmd = "cd '" + dir.path().string() + "' && script -qec \"'" + exe + "' " + args +
+                            " >/dev/null\" /dev/null >tty.txt 2>&1 </dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << args;
+    return ReadText(dir / "tty.txt");
+  };
+  for (const std::string model : {"ensemble --members 2", "bp-hysteresis"}) {
+    const std::string args = "beyond train --data g.csv --model " + model + " --hidden 4 --epochs 20 --out m.json";
+    const std::string tty = on_tty(args);
+    EXPECT_NE(tty.find("train"), std::string::npos) << model << ": " << tty;
+    EXPECT_NE(tty.find("elapsed"), std::string::npos) << model << ": " << tty;
+  }
+  // Not a terminal: quiet.
+  const auto r = RunSoftik("beyond train --data g.csv --model ensemble --members 2 --hidden 4 --epochs 20 "
+                           "--out m.json",
+                           dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
 }
 
 TEST(BeyondCli, BadInputExitsTwoWithOneLine) {
