@@ -1,6 +1,7 @@
 // The hidden-size sweep (Fig. 5) through studies' RunSweep and its BP
 // training callback on 1 and 2 threads: hidden 3..13, LM to the paper's
-// goal, 2 repeats each (22 trainings). The speed-up is the ratio of the two wall times (real time).
+// goal, the paper's 20 repeats each (220 trainings). The speed-up is the ratio
+// of the two wall times (real time).
 //
 //   SOFTIK_BENCH_SAMPLES=samples.csv sweep_bench --benchmark_repetitions=5
 #include <cstdint>
@@ -23,7 +24,7 @@ void BM_HiddenSweep(benchmark::State& state) {
   HiddenSweepOptions options;
   options.from = 3;
   options.to = 13;
-  options.repeats = 2;
+  options.repeats = 20;
   options.trainers = {"lm"};
   const std::vector<SweepRunSpec> specs = HiddenSweepSpecs(options, kSeed);
   // The paper's training: LM to MSE 0.01, at most 500 iterations.

@@ -188,7 +188,15 @@ std::vector<SweepRunResult> RunSweep(const std::vector<SweepRunSpec>& specs, con
                                      const std::string& label) {
   std::vector<SweepRunResult> results(specs.size());
   Progress bar(label, specs.size());
-  ParallelFor(specs.size(), threads, [&](std::size_t i) {
+  // Larger networks first (a training's cost grows with the hidden size), so
+  // that the last trainings to start are short and no thread idles long at
+  // the end. Results are stored by index: the order never changes them.
+  std::vector<std::size_t> order(specs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return specs[a].hidden > specs[b].hidden; });
+  ParallelFor(specs.size(), threads, [&](std::size_t k) {
+    const std::size_t i = order[k];
     SweepRunResult& r = results[i];
     r.spec = specs[i];
     r.trained = train(specs[i], data.fit);
