@@ -184,6 +184,7 @@ TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
   o.goal_mse = args.goal;
   o.seed = args.seed;
   o.restarts = args.restarts;
+  o.input_decay = args.input_decay;
   o.num_threads = args.threads;
   std::string why;
   if (!o.IsValid(&why)) throw InputError("train: " + why);
@@ -265,6 +266,10 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_option("--gd-mode", args->gd_mode, "gd: batch | online (per sample)")
         ->capture_default_str();
     cmd->add_option("--restarts", args->restarts, "random initialisations; the best is kept")
+        ->capture_default_str();
+    cmd->add_option("--input-decay", args->input_decay,
+                    "L2 penalty lambda/2 sum v^2 on the input->hidden weights (0: none, the "
+                    "paper's training); the goal stays on the data MSE")
         ->capture_default_str();
     cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
     cmd->add_option("--forward", args->forward, "inversion: forward model bp|analytical")

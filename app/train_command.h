@@ -29,6 +29,7 @@ struct TrainArgs {
   double goal = 0.01;              // --goal: N_P, standardised training MSE
   std::string gd_mode = "batch";   // --gd-mode batch|online
   int restarts = TrainerOptions{}.restarts;  // --restarts
+  double input_decay = TrainerOptions{}.input_decay;  // --input-decay (lambda, solvers/trainer.h)
   std::string split = "paper";     // --split paper|all
   std::uint64_t seed = 1;          // --seed
   std::string limits = "0:200";    // --limits MIN:MAX kPa

@@ -209,44 +209,73 @@ def peer_section(peers):
                      f"{spread(m['test_mape_pct'])} | {ttt_text} |")
     lines.append("")
     peer_ttt = {n: t for n, t in ttt.items() if not n.startswith("softik") and t is not None}
-    lm_t = ttt.get("softik-lm@target")
-    if not peer_ttt or lm_t is None:
-        lines.append("Verdict: softik LM or no peer reached the target loss in most rounds; "
-                     "no ratio to report.")
+    if not peer_ttt:
+        lines.append("Verdict: no peer reached the target loss in most rounds; no ratio to report.")
         return lines
     fastest = min(peer_ttt, key=peer_ttt.get)
-    ratio = peer_ttt[fastest] / lm_t
-    if ratio >= TARGET_PEER_RATIO:
-        ver = "met"
-    else:
-        ver = f"**not met**: {fmt(TARGET_PEER_RATIO / ratio)}x short of the target"
-    speed = f"{fmt(ratio)}x sooner" if ratio >= 1 else f"{fmt(1 / ratio)}x later"
-    r2_lm = statistics.median(methods["softik-lm@target"]["test_r2"])
-    r2_peer = statistics.median(methods[fastest]["test_r2"])
-    r2_ver = "met" if r2_lm >= r2_peer else f"**not met**: {fmt(r2_peer - r2_lm)} lower"
+    decay = peers.get("input_decay")
+    variants = [("softik-lm@target", "softik LM, no decay (the default)")]
+    if "softik-lm-decay@target" in methods:
+        variants.append(("softik-lm-decay@target", f"softik LM, `--input-decay {decay:g}`"))
     lines.append("| figure (medians over rounds) | value | target | verdict |")
     lines.append("|---|---|---|---|")
-    lines.append(f"| softik LM's time to MSE {fmt(target, 4)} vs the fastest peer's "
-                 f"({fastest}, {fmt(peer_ttt[fastest])} s) | {speed} ({fmt(lm_t)} s) | "
-                 f">= {fmt(TARGET_PEER_RATIO)}x sooner | {ver} |")
-    lines.append(f"| test R² there: softik LM (goal = target loss) vs {fastest} | "
-                 f"{fmt(r2_lm, 4)} vs {fmt(r2_peer, 4)} | equal or better | {r2_ver} |")
-    pairs = [(a, b) for a, b in zip(methods["softik-lm@target"]["test_r2"],
-                                    methods[fastest]["test_r2"])
-             if a is not None and b is not None]
-    wins = sum(a >= b for a, b in pairs)
-    lines.append(f"| rounds in which softik LM's test R² is equal or better than {fastest}'s "
-                 f"(same round, same seed number) | {wins} of {len(pairs)} | | |")
-    if r2_lm < r2_peer:
-        lm_all = [v for v in methods["softik-lm@target"]["test_r2"] if v is not None]
-        peer_all = [v for v in methods[fastest]["test_r2"] if v is not None]
+    met = {}
+    notes = []
+    for name, label in variants:
+        lm_t = ttt.get(name)
+        if lm_t is None:
+            lines.append(f"| {label}: time to MSE {fmt(target, 4)} | not reached in most rounds | "
+                         f">= {fmt(TARGET_PEER_RATIO)}x sooner than {fastest} | **not met** |")
+            met[name] = False
+            continue
+        ratio = peer_ttt[fastest] / lm_t
+        ver = ("met" if ratio >= TARGET_PEER_RATIO
+               else f"**not met**: {fmt(TARGET_PEER_RATIO / ratio)}x short of the target")
+        speed = f"{fmt(ratio)}x sooner" if ratio >= 1 else f"{fmt(1 / ratio)}x later"
+        r2_lm = statistics.median(methods[name]["test_r2"])
+        r2_peer = statistics.median(methods[fastest]["test_r2"])
+        r2_ver = "met" if r2_lm >= r2_peer else f"**not met**: {fmt(r2_peer - r2_lm)} lower"
+        met[name] = ratio >= TARGET_PEER_RATIO and r2_lm >= r2_peer
+        lines.append(f"| {label}: time to MSE {fmt(target, 4)} vs the fastest peer's "
+                     f"({fastest}, {fmt(peer_ttt[fastest])} s) | {speed} ({fmt(lm_t)} s) | "
+                     f">= {fmt(TARGET_PEER_RATIO)}x sooner | {ver} |")
+        lines.append(f"| {label}: test R² there vs {fastest}'s | "
+                     f"{fmt(r2_lm, 4)} vs {fmt(r2_peer, 4)} | equal or better | {r2_ver} |")
+        pairs = [(a, b) for a, b in zip(methods[name]["test_r2"], methods[fastest]["test_r2"])
+                 if a is not None and b is not None]
+        wins = sum(a >= b for a, b in pairs)
+        lines.append(f"| {label}: rounds with test R² equal or better than {fastest}'s "
+                     f"(same round, same seed number) | {wins} of {len(pairs)} | | |")
+        if r2_lm < r2_peer:
+            lm_all = [v for v in methods[name]["test_r2"] if v is not None]
+            peer_all = [v for v in methods[fastest]["test_r2"] if v is not None]
+            spread_min = min(max(lm_all) - min(lm_all), max(peer_all) - min(peer_all))
+            relation = "smaller" if r2_peer - r2_lm < spread_min else "not smaller"
+            notes.append(f"{label}: the R² medians differ by {fmt(r2_peer - r2_lm)}, {relation} "
+                         f"than the spread over initialisations of either method "
+                         f"({fmt(min(lm_all), 4)}–{fmt(max(lm_all), 4)} against "
+                         f"{fmt(min(peer_all), 4)}–{fmt(max(peer_all), 4)}).")
+    lines.append("")
+    winners = [label for name, label in variants if met.get(name)]
+    if winners:
+        lines.append("The target (at least " + fmt(TARGET_PEER_RATIO) + "x sooner at equal or "
+                     "better test R²) is met by " + " and by ".join(winners) + ".")
+    else:
+        lines.append("The target (at least " + fmt(TARGET_PEER_RATIO) + "x sooner at equal or "
+                     "better test R²) is **not met** by "
+                     + ("either softik LM variant." if len(variants) > 1 else "softik LM."))
+    for note in notes:
         lines.append("")
-        spread_min = min(max(lm_all) - min(lm_all), max(peer_all) - min(peer_all))
-        relation = "smaller" if r2_peer - r2_lm < spread_min else "not smaller"
-        lines.append(f"The R² condition is not met: the medians differ by {fmt(r2_peer - r2_lm)}, "
-                     f"{relation} than the spread over initialisations of either method "
-                     f"(softik LM {fmt(min(lm_all), 4)}–{fmt(max(lm_all), 4)}, {fastest} "
-                     f"{fmt(min(peer_all), 4)}–{fmt(max(peer_all), 4)}).")
+        lines.append(note)
+    if decay is not None and len(variants) > 1:
+        lines.append("")
+        lines.append("softik LM trains without decay by default, as in the paper. "
+                     f"The decay adds λ/2·Σv² (λ = {decay:g}) to the loss for the weights from the "
+                     "inputs to the hidden layer only (solvers/trainer.h); the goal and every "
+                     "MSE above stay the data MSE. It keeps the hidden sigmoids' slopes small. "
+                     "The paper split tests chamber 1's 40, 120 and 200 kPa levels; 200 kPa lies "
+                     "beyond its training levels (0, 80, 160 kPa), so test R² includes "
+                     "extrapolation.")
     return lines
 
 
@@ -340,7 +369,7 @@ def main():
                "and adam (lr 0.01, 500 full-batch epochs), alpha 0; PyTorch float64 LBFGS "
                "(strong Wolfe, max_iter 2000) and SGD (lr 0.01, 500 full-batch epochs) on MSE/2; "
                "softik LM (Ceres, to convergence or at most 2000 iterations; with the goal set "
-               "to the target) and GD (lr 0.01, 500 epochs). A peer's time to the target is read "
+               "to the target; without and with the input-weight decay) and GD (lr 0.01, 500 epochs). A peer's time to the target is read "
                "from its own loss trajectory, timestamped at every loss evaluation or epoch; "
                "softik's is the training time with the goal set to the target.")
     out.append("")

@@ -8,9 +8,11 @@ Rounds 1..R run every method once, in an order rotated each round; round r
 seeds every method with seed + r. The target is then the lowest median final
 training MSE of a peer; each peer's time to it is read from its timestamped
 loss trajectory, and softik LM and GD are trained R more times (same seeds)
-with the goal set to it. Each process does one warm-up fit and times one fit
-in-process, so imports and start-up are excluded; every process runs on one
-thread.
+with the goal set to it. softik LM runs twice each time: as `softik train`
+trains by default (the paper's unregularised LM, "softik-lm") and with its
+input-weight decay ("softik-lm-decay", --input-decay, 1e-5 unless given).
+Each process does one warm-up fit and times one fit in-process, so imports
+and start-up are excluded; every process runs on one thread.
 """
 
 import argparse
@@ -41,6 +43,8 @@ def command(name, args, seed, goal=None):
                      "--data", args.data, "--seed", str(seed)]
     solver = name.split("-")[1]
     cmd = [args.softik_bench, "--data", args.data, "--seed", str(seed), "--solver", solver]
+    if name.endswith("-decay"):  # softik LM with its input-weight decay
+        cmd += ["--input-decay", repr(args.input_decay)]
     if solver == "lm":  # to convergence, or to the target
         cmd += ["--max-iterations", "2000" if goal is None else "10000"]
     else:  # the paper's gradient descent: lr 0.01, 500 epochs
@@ -61,12 +65,14 @@ def main():
     ap.add_argument("--softik-bench", required=True)
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--input-decay", type=float, default=1e-5,
+                    help="lambda of the softik-lm-decay rows (softik train --input-decay)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
 
     # Phase 1: every method once per round, in rotated order; round r uses
     # seed + r for every method, so the medians cover initialisation too.
-    names = PEERS + ["softik-lm", "softik-gd"]
+    names = PEERS + ["softik-lm", "softik-lm-decay", "softik-gd"]
     runs = {name: [] for name in names}
     trajectories = {name: [] for name in PEERS}
     for r in range(args.rounds):
@@ -89,10 +95,11 @@ def main():
             res["time_to_target_s"] = common.time_to_loss(trajectory, target)
 
     # Phase 2: softik trained with the goal set to the target, same seeds.
-    for name in ("softik-lm@target", "softik-gd@target"):
+    at_target = ("softik-lm@target", "softik-lm-decay@target", "softik-gd@target")
+    for name in at_target:
         runs[name] = []
     for r in range(args.rounds):
-        for name in ("softik-lm@target", "softik-gd@target"):
+        for name in at_target:
             res = run(command(name.split("@")[0], args, args.seed + r, goal=target))
             res["time_to_target_s"] = res["seconds"] if res["goal_reached"] else None
             runs[name].append(res)
@@ -105,6 +112,7 @@ def main():
                       **{key: [x[key] for x in results] for key in keys if key in results[0]}}
                for name, results in runs.items()}
     report = {"target_mse": target, "best_peer": best_peer, "rounds": args.rounds,
+              "input_decay": args.input_decay,
               "seeds": [args.seed + r for r in range(args.rounds)],
               "data": os.path.basename(args.data), "n_train": runs["softik-lm"][0]["n_train"],
               "n_test": runs["softik-lm"][0]["n_test"], "methods": methods}

@@ -54,6 +54,8 @@ int Run(int argc, char** argv) {
   app.add_option("--init", init, "nguyen-widrow or uniform")->capture_default_str();
   app.add_option("--init-scale", options.init_scale)->capture_default_str();
   app.add_option("--restarts", options.restarts)->capture_default_str();
+  app.add_option("--input-decay", options.input_decay, "lambda of solvers/trainer.h")
+      ->capture_default_str();
   app.add_option("--repeats", repeats, "timed trainings; seconds is their median")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -98,6 +100,7 @@ int Run(int argc, char** argv) {
   j["train_mse"] = Finite(summary.final_mse);
   j["goal_mse"] = options.goal_mse;
   j["goal_reached"] = summary.goal_reached;
+  j["input_decay"] = options.input_decay;
   j["termination"] = summary.termination;
   j["test_r2"] = Finite(m.r2);
   j["test_mape_pct"] = Finite(m.mape_pct);

@@ -9,7 +9,9 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "models/bp_forward.h"
 #include "models/bp_network.h"
@@ -49,6 +51,35 @@ class BpResidualCost final : public ceres::CostFunction {
   const StandardisedData* data_;
   int hidden_;
   double scale_;
+};
+
+// The input-weight decay of solvers/trainer.h as residuals sqrt(lambda) v_ij
+// (one per input -> hidden weight), so their share of Ceres' cost is
+// lambda/2 sum v_ij^2. The Jacobian is constant: sqrt(lambda) on one entry
+// per row.
+class InputDecayCost final : public ceres::CostFunction {
+ public:
+  InputDecayCost(int hidden, double lambda) : hidden_(hidden), weight_(std::sqrt(lambda)) {
+    set_num_residuals(BpOffsetB(hidden) - BpOffsetV(hidden));
+    mutable_parameter_block_sizes()->push_back(BpNumParameters(hidden));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int nr = num_residuals();
+    const int np = BpNumParameters(hidden_);
+    for (int k = 0; k < nr; ++k) residuals[k] = weight_ * parameters[0][BpOffsetV(hidden_) + k];
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      double* jac = jacobians[0];
+      std::fill(jac, jac + static_cast<std::size_t>(nr) * np, 0.0);
+      for (int k = 0; k < nr; ++k) jac[static_cast<std::size_t>(k) * np + BpOffsetV(hidden_) + k] = weight_;
+    }
+    return true;
+  }
+
+ private:
+  int hidden_;
+  double weight_;
 };
 
 // The same residuals for ceres::DynamicAutoDiffCostFunction: the templated

@@ -6,6 +6,9 @@
 // run is a pure function of its start). N_T epochs, stop at the goal N_P;
 // a loss that is not finite or has grown a million-fold restores the
 // previous epoch's weights and stops ("diverged ...").
+// An input decay lambda adds lambda v_ij to the gradient of every input ->
+// hidden weight: once per batch step, lambda/N per online step (N steps an
+// epoch), so an epoch carries the same decay in both modes.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -34,6 +37,15 @@ std::uint64_t HashParameters(const std::vector<double>& p) {
     }
   }
   return h;
+}
+
+// grad += lambda v on the input -> hidden weights (the gradient of
+// lambda/2 sum v_ij^2).
+void AddDecayGradient(int hidden, double lambda, const std::vector<double>& p, double* grad) {
+  if (lambda <= 0.0) return;
+  for (int k = BpOffsetV(hidden); k < BpOffsetB(hidden); ++k) {
+    grad[k] += lambda * p[static_cast<std::size_t>(k)];
+  }
 }
 
 class GdTrainer final : public Trainer {
@@ -72,14 +84,17 @@ class GdTrainer final : public Trainer {
           BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(),
                                         data.targets[n].data(), scale, grad.data());
         }
+        AddDecayGradient(m, o.input_decay, p, grad.data());
         for (std::size_t k = 0; k < p.size(); ++k) p[k] -= eta * grad[k];  // eq. (7)
       } else {
+        const double online_decay = o.input_decay / static_cast<double>(n_rows);
         for (std::size_t i = n_rows; i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
         // dE_n/dtheta = 1/K sum_q e_q d out_q / d theta.
         for (std::size_t n : order) {
           std::fill(grad.begin(), grad.end(), 0.0);
           BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(),
                                         data.targets[n].data(), 1.0 / 3.0, grad.data());
+          AddDecayGradient(m, online_decay, p, grad.data());
           for (std::size_t k = 0; k < p.size(); ++k) p[k] -= eta * grad[k];  // eq. (7)
         }
       }

@@ -5,6 +5,9 @@
 // normal equations positive definite, and they take the same steps as
 // DENSE_QR 2.4 times faster: bench/lm_linear_solver_bench). Stops at the goal
 // N_P (an IterationCallback), at N_T iterations or at Ceres' tolerances.
+// An input decay lambda > 0 adds the residuals sqrt(lambda) v_ij
+// (InputDecayCost); the goal and the reported MSE are then the data MSE, the
+// cost less the decay term at the iterate.
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -16,13 +19,18 @@
 namespace softik::internal {
 namespace {
 
-// Records the MSE every 10 iterations and stops the solve at the goal.
+// Records the data MSE every 10 iterations and stops the solve at the goal.
+// With a decay, `params` is the iterate (update_state_every_iteration) and
+// the decay term is taken off Ceres' cost.
 class GoalCallback final : public ceres::IterationCallback {
  public:
-  GoalCallback(double goal_mse, TrainingRun* run) : goal_mse_(goal_mse), run_(run) {}
+  GoalCallback(double goal_mse, TrainingRun* run, int hidden, double input_decay,
+               const std::vector<double>* params)
+      : goal_mse_(goal_mse), run_(run), hidden_(hidden), input_decay_(input_decay), params_(params) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    const double mse = 2.0 * s.cost;  // Ceres' cost is E = MSE / 2
+    double mse = 2.0 * s.cost;  // Ceres' cost is E = MSE / 2 (+ the decay term)
+    if (input_decay_ > 0.0) mse -= input_decay_ * InputWeightSquaredNorm(hidden_, *params_);
     if (s.iteration == 0) run_->initial_mse = mse;
     RecordLoss(s.iteration, mse, &run_->loss_history);
     last_recorded_ = s.iteration;
@@ -39,6 +47,9 @@ class GoalCallback final : public ceres::IterationCallback {
  private:
   double goal_mse_;
   TrainingRun* run_;
+  int hidden_;
+  double input_decay_;
+  const std::vector<double>* params_;
   int last_recorded_ = -1;
   double last_mse_ = 0.0;
 };
@@ -56,8 +67,10 @@ class LmTrainer final : public Trainer {
     problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(problem_options);
     problem.AddResidualBlock(&cost, nullptr, params->data());
+    InputDecayCost decay(o.hidden, o.input_decay);
+    if (o.input_decay > 0.0) problem.AddResidualBlock(&decay, nullptr, params->data());
 
-    GoalCallback callback(o.goal_mse, &run);
+    GoalCallback callback(o.goal_mse, &run, o.hidden, o.input_decay, params);
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
     so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -71,7 +84,7 @@ class LmTrainer final : public Trainer {
     so.minimizer_progress_to_stdout = false;
     so.max_solver_time_in_seconds = 1e9;
     so.callbacks.push_back(&callback);
-    so.update_state_every_iteration = false;
+    so.update_state_every_iteration = o.input_decay > 0.0;  // the callback reads the iterate
 
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
@@ -79,8 +92,11 @@ class LmTrainer final : public Trainer {
     run.iterations = summary.iterations.empty()
                          ? 0
                          : static_cast<int>(summary.iterations.size()) - 1;
-    run.final_mse = 2.0 * summary.final_cost;
-    if (summary.iterations.empty()) run.initial_mse = 2.0 * summary.initial_cost;
+    run.final_mse = o.input_decay > 0.0 ? StandardisedMse(o.hidden, *params, data)
+                                        : 2.0 * summary.final_cost;
+    if (summary.iterations.empty()) {  // nothing ran: the start is the result
+      run.initial_mse = o.input_decay > 0.0 ? run.final_mse : 2.0 * summary.initial_cost;
+    }
     // Close the history with the last iteration when it is not a multiple of 10.
     if (callback.last_iteration() >= 0 && callback.last_iteration() % 10 != 0) {
       run.loss_history.push_back(callback.last_mse());

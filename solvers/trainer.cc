@@ -83,6 +83,9 @@ bool TrainerOptions::IsValid(std::string* error) const {
   if (!std::isfinite(init_scale) || init_scale <= 0.0) {
     return Fail(error, "init scale must be finite and > 0 (got " + Num(init_scale) + ")");
   }
+  if (!std::isfinite(input_decay) || input_decay < 0.0) {
+    return Fail(error, "input decay must be finite and >= 0 (got " + Num(input_decay) + ")");
+  }
   if (restarts < 1 || restarts > 100000) {
     return Fail(error, "restarts must be in [1, 100000] (got " + std::to_string(restarts) + ")");
   }
@@ -110,6 +113,7 @@ std::string TrainerOptions::ToJsonString() const {
   j["init"] = std::string(ToString(init));
   j["init_scale"] = init_scale;
   j["seed"] = seed;
+  j["input_decay"] = input_decay;
   j["restarts"] = restarts;
   j["function_tolerance"] = function_tolerance;
   j["gradient_tolerance"] = gradient_tolerance;
@@ -139,6 +143,14 @@ double StandardisedMse(int hidden, const std::vector<double>& params,
     }
   }
   return sum / (3.0 * static_cast<double>(data.size()));
+}
+
+double InputWeightSquaredNorm(int hidden, const std::vector<double>& params) {
+  double sum = 0.0;
+  for (int k = BpOffsetV(hidden); k < BpOffsetB(hidden); ++k) {
+    sum += params[static_cast<std::size_t>(k)] * params[static_cast<std::size_t>(k)];
+  }
+  return sum;
 }
 
 std::vector<double> InitialParameters(const TrainerOptions& options, int restart) {

@@ -12,6 +12,13 @@
 // K = 3 outputs,
 //   MSE = 1/(N K) sum_n sum_q (P_nq - R_nq)^2        (reported; goal N_P is on it)
 //   E   = MSE / 2                                    (minimised; eq. 4 averaged)
+// With input_decay = lambda > 0 both trainers minimise
+//   E + lambda/2 sum_ij v_ij^2                        (v: input -> hidden weights)
+// an L2 penalty on the hidden layer's input weights only (not on biases or
+// output weights): it keeps the hidden sigmoids' slopes on the standardised
+// inputs small, so the network is smoother between and beyond the training
+// tips. The goal, the reported MSE and the choice among restarts stay on the
+// data MSE. lambda = 0 (the default) is the paper's unregularised training.
 // Gradient descent steps by -eta dE/dtheta (eq. 7). Per-sample (online) mode
 // uses E_n = 1/(2K) sum_q (P_nq - R_nq)^2, so an epoch's online steps average
 // to one batch step times N. Mapping of eta: eta_here = 2 eta_mse for a loss
@@ -64,6 +71,7 @@ struct TrainerOptions {
   InitKind init = InitKind::kNguyenWidrow;
   double init_scale = 0.5;                   // output weights (and uniform init) in [-s, s]
   std::uint64_t seed = 1;                    // same seed -> bit-identical weights
+  double input_decay = 0.0;                  // lambda above; 0: none (the paper)
   int restarts = 1;                          // random initialisations; the lowest final MSE wins
   int num_threads = 1;                       // restarts in parallel; never changes the result
   // Ceres LM tolerances (ceres::Solver::Options meaning).
@@ -119,6 +127,10 @@ struct StandardisedData {
 // Training MSE (standardised) of `params` on `data` (the loss above, x2).
 double StandardisedMse(int hidden, const std::vector<double>& params,
                        const StandardisedData& data);
+
+// sum_ij v_ij^2 over the input -> hidden weights of `params` (the decay term
+// above without lambda/2).
+double InputWeightSquaredNorm(int hidden, const std::vector<double>& params);
 
 // Seeded initial parameters for `hidden` neurons (deterministic: the same
 // options and restart index give bit-identical values on every platform).

@@ -119,6 +119,9 @@ TEST_F(BpCliTest, BadOptionsAreRefusedWithExit2) {
                      2, "iterations");
   ExpectOneLineError(RunSoftik("train --data samples.csv --out m.json --goal -1", dir_.path()), 2,
                      "goal");
+  ExpectOneLineError(
+      RunSoftik("train --data samples.csv --out m.json --input-decay -1e-5", dir_.path()), 2,
+      "input decay");
   ExpectOneLineError(RunSoftik("train --data samples.csv --out m.json --solver adam", dir_.path()),
                      2, "--solver");
   ExpectOneLineError(RunSoftik("train --data samples.csv --out m.json --model svm", dir_.path()),

@@ -51,6 +51,7 @@ TEST(TrainerOptions, DefaultsAreThePapersAndValid) {
   EXPECT_EQ(o.max_iterations, 500);
   EXPECT_EQ(o.goal_mse, 0.01);
   EXPECT_EQ(o.solver, TrainerKind::kLevenbergMarquardt);
+  EXPECT_EQ(o.input_decay, 0.0);  // the paper's training is unregularised
 }
 
 TEST(TrainerOptions, RejectsBadValuesNamingTheConstraint) {
@@ -77,6 +78,11 @@ TEST(TrainerOptions, RejectsBadValuesNamingTheConstraint) {
   o = {};
   o.function_tolerance = INFINITY;
   EXPECT_NE(Rejection(o).find("function tolerance"), std::string::npos);
+  o = {};
+  o.input_decay = -1e-6;
+  EXPECT_NE(Rejection(o).find("input decay"), std::string::npos);
+  o.input_decay = NAN;
+  EXPECT_NE(Rejection(o).find("input decay"), std::string::npos);
   o = {};
   o.num_threads = -2;
   EXPECT_NE(Rejection(o).find("threads"), std::string::npos);
@@ -149,6 +155,28 @@ TEST(BpResidualCost, PassesCeresGradientChecker) {
   // and under AddressSanitizer Eigen frees them with its own aligned free
   // (EIGEN_MALLOC_ALREADY_ALIGNED is 0 with __SANITIZE_ADDRESS__), which
   // does not match libceres' allocation.
+  EXPECT_TRUE(checker.Probe(params, 1e-7, nullptr));
+}
+
+TEST(InputDecayCost, IsTheScaledInputWeightsAndPassesCeresGradientChecker) {
+  const int hidden = 4;
+  TrainerOptions o;
+  o.hidden = hidden;
+  const std::vector<double> p = InitialParameters(o, 1);
+  internal::InputDecayCost cost(hidden, 4e-4);
+  ASSERT_EQ(cost.num_residuals(), 3 * hidden);
+  std::vector<double> r(3 * hidden);
+  const double* params[] = {p.data()};
+  ASSERT_TRUE(cost.Evaluate(params, r.data(), nullptr));
+  double half_sum = 0.0;
+  for (int k = 0; k < 3 * hidden; ++k) {
+    EXPECT_DOUBLE_EQ(r[k], 0.02 * p[k]);  // sqrt(4e-4) v, the V block first
+    half_sum += 0.5 * r[k] * r[k];
+  }
+  EXPECT_NEAR(half_sum, 0.5 * 4e-4 * InputWeightSquaredNorm(hidden, p), 1e-15);
+  ceres::NumericDiffOptions nd;
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker checker(&cost, no_manifolds, nd);
   EXPECT_TRUE(checker.Probe(params, 1e-7, nullptr));
 }
 
@@ -340,6 +368,88 @@ TEST(TrainBp, ForwardModelLearnsTheTipOffTheGrid) {
       EXPECT_LT((jac.col(i) - (fwd->Tip(a) - fwd->Tip(b)) / 2e-3).norm(), 1e-6);
     }
   }
+}
+
+}  // namespace
+}  // namespace softik
+
+namespace softik {
+namespace {
+
+StandardisedData StandardisedTrain(const Pairs& train) {
+  const Standardisation in = Standardisation::Of(train.tips_mm);
+  const Standardisation out = Standardisation::Of(train.pressures_kpa);
+  StandardisedData d;
+  for (std::size_t n = 0; n < train.size(); ++n) {
+    d.inputs.push_back(in.Apply(train.tips_mm[n]));
+    d.targets.push_back(out.Apply(train.pressures_kpa[n]));
+  }
+  return d;
+}
+
+// With an input decay, LM still stops on (and reports) the data MSE, and
+// ends with smaller input weights than without, from the same start.
+TEST(InputDecay, LmStopsOnTheDataMseAndShrinksTheInputWeights) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  TrainerOptions o;
+  o.goal_mse = 2e-3;
+  o.max_iterations = 2000;
+  o.input_decay = 1e-5;
+  TrainingSummary s;
+  const auto model = TrainBpInverse(train, o, PressureLimits{}, &s);
+  ASSERT_TRUE(s.goal_reached) << s.BriefReport();
+  EXPECT_LE(s.final_mse, o.goal_mse);
+  EXPECT_NEAR(StandardisedMse(*model, train), s.final_mse, 1e-12);
+  ASSERT_FALSE(s.loss_history.empty());
+  // The start's data MSE, not the penalised cost.
+  const StandardisedData data = StandardisedTrain(train);
+  EXPECT_NEAR(s.initial_mse, StandardisedMse(o.hidden, InitialParameters(o, 0), data), 1e-12);
+
+  // To convergence (no goal) from the same start: the decay's minimum has
+  // smaller input weights and a data MSE no lower than the plain one's.
+  o.goal_mse = 0.0;
+  o.max_iterations = 300;
+  std::vector<double> plain = InitialParameters(o, 0), decayed = plain;
+  TrainerOptions p = o;
+  p.input_decay = 0.0;
+  const TrainingRun rp = MakeTrainer(p)->Minimise(data, &plain);
+  o.input_decay = 1e-3;
+  const TrainingRun rd = MakeTrainer(o)->Minimise(data, &decayed);
+  EXPECT_LT(InputWeightSquaredNorm(o.hidden, decayed), 0.8 * InputWeightSquaredNorm(o.hidden, plain));
+  EXPECT_GE(rd.final_mse, rp.final_mse);
+  EXPECT_NEAR(rd.final_mse, StandardisedMse(o.hidden, decayed, data), 1e-15);
+}
+
+// One batch epoch of gradient descent with a decay is the plain epoch less
+// eta lambda v on the input weights, and the same step elsewhere.
+TEST(InputDecay, GdBatchStepAddsLambdaTimesTheInputWeights) {
+  const StandardisedData data = StandardisedTrain(PaperTrain(testing::SyntheticGrid()));
+  TrainerOptions o;
+  o.solver = TrainerKind::kGradientDescent;
+  o.hidden = 5;
+  o.max_iterations = 1;
+  o.goal_mse = 0.0;
+  o.learning_rate = 0.5;
+  const std::vector<double> start = InitialParameters(o, 0);
+  std::vector<double> plain = start, decayed = start;
+  MakeTrainer(o)->Minimise(data, &plain);
+  o.input_decay = 0.1;
+  MakeTrainer(o)->Minimise(data, &decayed);
+  for (int k = 0; k < BpNumParameters(o.hidden); ++k) {
+    const double expected =
+        k < BpOffsetB(o.hidden) ? plain[k] - o.learning_rate * o.input_decay * start[k] : plain[k];
+    EXPECT_NEAR(decayed[k], expected, 1e-14) << "parameter " << k;
+  }
+  // Online mode: an epoch of decay shrinks the input weights too.
+  o.gd_mode = GdMode::kOnline;
+  o.max_iterations = 50;
+  std::vector<double> online_plain = start, online_decayed = start;
+  o.input_decay = 0.0;
+  MakeTrainer(o)->Minimise(data, &online_plain);
+  o.input_decay = 0.5;
+  MakeTrainer(o)->Minimise(data, &online_decayed);
+  EXPECT_LT(InputWeightSquaredNorm(o.hidden, online_decayed),
+            InputWeightSquaredNorm(o.hidden, online_plain));
 }
 
 }  // namespace
