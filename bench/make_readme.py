@@ -329,7 +329,8 @@ def main():
     out.append("")
     out.append("## Google Benchmark programs")
     out.append("")
-    out.append(f"{reps} repetitions each; median [min–max] over repetitions; CPU time per "
+    out.append(f"{reps} repetitions each, in random interleaved order within each program; "
+               "median [min–max] over repetitions; CPU time per "
                "query or training (the sweep: wall time). Data: the simulated rig's grid, "
                "`softik collect grid --seed 7`, paper split.")
     out.append("")
