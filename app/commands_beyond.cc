@@ -150,7 +150,8 @@ void AddClosedLoopOptions(CLI::App* cmd, ClosedLoopOptions* o) {
       ->capture_default_str();
   cmd->add_option("--tolerance-mm", o->tolerance_mm, "stop correcting below this error, mm")
       ->capture_default_str();
-  cmd->add_option("--max-step-kpa", o->max_step_kpa, "largest change of a chamber per correction")
+  cmd->add_option("--max-step-kpa", o->max_step_kpa,
+                  "largest change of a chamber per correction (0: an eighth of the span)")
       ->capture_default_str();
   cmd->add_option("--damping", o->damping, "Levenberg damping of the correction")->capture_default_str();
 }

@@ -50,8 +50,8 @@ bool ClosedLoopOptions::IsValid(std::string* error) const {
     *error = "closed loop: damping must be a finite number >= 0";
     return false;
   }
-  if (!(max_step_kpa > 0.0) || !std::isfinite(max_step_kpa)) {
-    *error = "closed loop: max step must be a finite number > 0 kPa";
+  if (!(max_step_kpa >= 0.0) || !std::isfinite(max_step_kpa)) {
+    *error = "closed loop: max step must be a finite number >= 0 kPa (0: an eighth of the span)";
     return false;
   }
   if (!(jacobian_step_mm > 0.0) || !std::isfinite(jacobian_step_mm)) {
@@ -62,8 +62,8 @@ bool ClosedLoopOptions::IsValid(std::string* error) const {
     *error = "closed loop: measurements per iteration must be in [1, 1000]";
     return false;
   }
-  if (!(broyden_min_step_kpa >= 0.0) || !std::isfinite(broyden_min_step_kpa)) {
-    *error = "closed loop: Broyden minimum step must be a finite number >= 0 kPa";
+  if (!(broyden_min_step_fraction >= 0.0) || !(broyden_min_step_fraction <= 1.0)) {
+    *error = "closed loop: Broyden minimum step must be a fraction of the span in [0, 1]";
     return false;
   }
   return true;
@@ -182,6 +182,10 @@ ClosedLoopRun DriveClosedLoop(const InverseModel& model, Rig& rig,
     throw InputError("closed-loop drive: the model's limits " + model.limits().ToString() +
                      " and the rig's " + rig.limits().ToString() + " do not overlap");
   }
+  // Step sizes in proportion to the span the drive works in.
+  const double max_step_kpa =
+      options.max_step_kpa > 0.0 ? options.max_step_kpa : box.span_kpa() / 8.0;
+  const double broyden_min_step_kpa = options.broyden_min_step_fraction * box.span_kpa();
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Prediction> plan = model.PredictPath(targets_mm);
   const double plan_seconds = SecondsSince(start) / static_cast<double>(targets_mm.size());
@@ -219,16 +223,15 @@ ClosedLoopRun DriveClosedLoop(const InverseModel& model, Rig& rig,
         have_j = true;
       }
       if (!j.allFinite()) break;
-      const Vec3 dp = CorrectionStep(j, targets_mm[i] - tip, p, box, options.damping,
-                                     options.max_step_kpa);
+      const Vec3 dp = CorrectionStep(j, targets_mm[i] - tip, p, box, options.damping, max_step_kpa);
       if (dp.cwiseAbs().maxCoeff() < 1e-6) break;  // nothing left to change within the box
       const Vec3 p_next = box.Clamp(p + dp);
       rig.SetPressures(p_next);
       ++w.commands;
       const Vec3 tip_next = MeasureMean(rig, options.measurements_per_iteration);
       const Vec3 step = p_next - p;
-      if (forward == nullptr && options.broyden_min_step_kpa > 0.0 &&
-          step.cwiseAbs().maxCoeff() >= options.broyden_min_step_kpa) {
+      if (forward == nullptr && broyden_min_step_kpa > 0.0 &&
+          step.cwiseAbs().maxCoeff() >= broyden_min_step_kpa) {
         const Mat3 updated =
             j + ((tip_next - tip) - j * step) * step.transpose() / step.squaredNorm();
         if (updated.allFinite()) j = updated;

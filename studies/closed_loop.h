@@ -25,13 +25,17 @@ struct ClosedLoopOptions {
   int max_iterations = 5;         // corrections per waypoint (0: open loop)
   double tolerance_mm = 0.75;     // stop correcting when the measured error is below this
   double damping = 1e-3;          // Levenberg term: lambda^2 = damping * trace(J^T J) / 3
-  double max_step_kpa = 25.0;     // largest change of any chamber in one correction
+  // Largest change of any chamber in one correction, kPa; 0: an eighth of
+  // the span the drive works in (the rig's and the model's limits), 25 kPa
+  // on 0:200.
+  double max_step_kpa = 0.0;
   double jacobian_step_mm = 1.0;  // central-difference step on the inverse model
   int measurements_per_iteration = 1;  // tip measurements averaged after each command
   // Update the Jacobian from each observed (pressure step, tip step) pair
-  // (Broyden's rank-one update) when the step is at least this large, kPa;
-  // 0 turns the update off. Smaller steps are dominated by camera noise.
-  double broyden_min_step_kpa = 4.0;
+  // (Broyden's rank-one update) when the step is at least this fraction of
+  // the span (4 kPa on 0:200); 0 turns the update off. Smaller steps are
+  // dominated by camera noise.
+  double broyden_min_step_fraction = 0.02;
   // If the last correction made things worse, command the best pressures
   // seen at this waypoint again (one more command) and measure there.
   bool return_to_best = true;

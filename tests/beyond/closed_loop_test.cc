@@ -112,6 +112,61 @@ TEST(ClosedLoop, CorrectionStepHoldsTheBoxAndTheStepLimit) {
   EXPECT_NEAR((gn - Vec3(4, -4, 2)).norm(), 0.0, 1e-9);
 }
 
+// LinearInverse with chamber 1 off by +30 kPa: the first correction at every
+// waypoint wants about -30 kPa there.
+class OffsetInverse final : public InverseModel {
+ public:
+  OffsetInverse() : InverseModel(PressureLimits{}) {}
+  std::string_view kind() const override { return "test-offset"; }
+  std::string name() const override { return "offset"; }
+  void SaveBody(nlohmann::json*) const override {}
+
+ protected:
+  Raw PredictRaw(const Vec3& tip_mm) const override {
+    Raw r;
+    r.pressures_kpa = inner_.Predict(tip_mm).pressures_kpa + Vec3(30, 0, 0);
+    return r;
+  }
+
+ private:
+  LinearInverse inner_;
+};
+
+// The largest correction follows the span the drive works in: an eighth of
+// it unless --max-step-kpa says otherwise.
+TEST(ClosedLoop, StepLimitScalesWithTheLimitsSpan) {
+  const PressureLimits limits{0.0, 80.0};
+  std::vector<Vec3> targets;
+  for (int k = 0; k < 6; ++k) {
+    const double s = 2 * std::numbers::pi * k / 6;
+    targets.push_back(KnownTip(Vec3(30 + 10 * std::cos(s), 40 + 10 * std::sin(s), 40)));
+  }
+  const auto largest_correction = [&](const ClosedLoopOptions& o) {
+    TestRig rig(0.0, 0.0, limits);
+    OffsetInverse model;
+    const ClosedLoopRun run = DriveClosedLoop(model, rig, targets, o);
+    double largest = 0.0;
+    std::size_t c = 0;
+    for (const auto& w : run.waypoints) {
+      for (int k = 1; k < w.commands; ++k) {
+        largest = std::max(largest, (rig.commands()[c + k] - rig.commands()[c + k - 1]).cwiseAbs().maxCoeff());
+      }
+      c += static_cast<std::size_t>(w.commands);
+    }
+    EXPECT_EQ(c, rig.commands().size());
+    return largest;
+  };
+  ClosedLoopOptions o;
+  o.max_iterations = 6;
+  o.tolerance_mm = 0.01;
+  o.return_to_best = false;
+  o.vent_before = o.vent_after = false;
+  const double by_default = largest_correction(o);
+  EXPECT_NEAR(by_default, 80.0 / 8, 1e-9);  // binds: the offset asks for 30 kPa
+  o.max_step_kpa = 4.0;
+  EXPECT_NEAR(largest_correction(o), 4.0, 1e-9);
+}
+
 TEST(ClosedLoop, RejectsBadOptionsAndDisjointLimits) {
   TestRig rig(0.0, 0.0, PressureLimits{300.0, 400.0});
   LinearInverse model;
@@ -121,7 +176,10 @@ TEST(ClosedLoop, RejectsBadOptionsAndDisjointLimits) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THROW(DriveClosedLoop(model, rig, LoopTargets(3), o), Error);
   o = ClosedLoopOptions{};
-  o.max_step_kpa = 0.0;
+  o.max_step_kpa = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = ClosedLoopOptions{};
+  o.broyden_min_step_fraction = 1.5;
   EXPECT_FALSE(o.IsValid(&why));
   o = ClosedLoopOptions{};
   EXPECT_THROW(DriveClosedLoop(model, rig, LoopTargets(3), o), Error);
