@@ -48,16 +48,18 @@ function(softik_test name)
     PROPERTIES ENVIRONMENT "SOFTIK_EXE=$<TARGET_FILE:softik>")
 endfunction()
 
-# Generates version_info.h (private to core/version.cc) with the project version and the git revision read
-# at configure time.
+# Generates version_info.h (private to core/version.cc) with the project
+# version and the git revision: at configure time, and again at every build
+# (target softik_version_info, cmake/GitRevision.cmake), so an incremental
+# build after a commit names that commit. The file changes only when the
+# revision does.
 function(softik_version_header)
-  execute_process(COMMAND git rev-parse --short=12 HEAD
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE rev
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0 OR rev STREQUAL "")
-    set(rev "unknown")
-  endif()
-  set(SOFTIK_GIT_REVISION ${rev})
-  configure_file(${PROJECT_SOURCE_DIR}/cmake/version_info.h.in
-    ${PROJECT_BINARY_DIR}/generated/version_info.h @ONLY)
+  set(out ${PROJECT_BINARY_DIR}/generated/version_info.h)
+  set(args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${out} -DVERSION=${PROJECT_VERSION}
+    -DTEMPLATE=${PROJECT_SOURCE_DIR}/cmake/version_info.h.in)
+  execute_process(COMMAND ${CMAKE_COMMAND} ${args} -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake)
+  add_custom_target(softik_version_info
+    COMMAND ${CMAKE_COMMAND} ${args} -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake
+    BYPRODUCTS ${out}
+    COMMENT "" VERBATIM)
 endfunction()
