@@ -275,7 +275,9 @@ def peer_section(peers):
                      "MSE above stay the data MSE. It keeps the hidden sigmoids' slopes small. "
                      "The paper split tests chamber 1's 40, 120 and 200 kPa levels; 200 kPa lies "
                      "beyond its training levels (0, 80, 160 kPa), so test R² includes "
-                     "extrapolation.")
+                     "extrapolation. The benchmark's λ was picked from a scan of 1e-6 to 1e-4 "
+                     "on this samples file; tests/studies/input_decay_test.cc checks the gain "
+                     "on grids from two other rig seeds.")
     return lines
 
 
