@@ -7,11 +7,11 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "hw/image_io.h"
 
 namespace softik {
 namespace {
@@ -283,9 +283,7 @@ namespace {
 cv::Mat ReadGray(const std::string& path, cv::Size* size) {
   // ReadFileOrThrow gives the one-line error for a missing file.
   const std::string bytes = ReadFileOrThrow(path);
-  cv::Mat img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U,
-                                     const_cast<char*>(bytes.data())),
-                             cv::IMREAD_GRAYSCALE);
+  cv::Mat img = image_io::Decode(bytes, image_io::kGray);
   if (img.empty()) throw FileError(path, 0, 0, "not an image OpenCV can read");
   if (size->width == 0) {
     *size = img.size();

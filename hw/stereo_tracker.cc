@@ -2,20 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "hw/image_io.h"
 
 namespace softik {
 
 ImageBgr ReadImageBgr(const std::string& path) {
   const std::string bytes = ReadFileOrThrow(path);
-  cv::Mat img = cv::imdecode(
-      cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
-      cv::IMREAD_COLOR);
+  cv::Mat img = image_io::Decode(bytes, image_io::kColor);
   if (img.empty()) throw FileError(path, 0, 0, "not an image OpenCV can read");
   ImageBgr out;
   out.width = img.cols;
@@ -166,7 +163,7 @@ class CameraTipSensor : public TipSensor {
       const std::string& src = tracker_.setup().cameras[i].source;
       const bool device = !src.empty() && std::all_of(src.begin(), src.end(), ::isdigit);
       live_[i] = device;
-      const bool opened = device ? capture_[i].open(std::stoi(src)) : capture_[i].open(src);
+      const bool opened = capture_[i].Open(src, device);
       if (src.empty() || !opened) {
         throw FileError(path, 0, 0, std::string("camera_") + (i == 0 ? "a" : "b") +
                                         ": cannot open source '" + src + "'");
@@ -180,7 +177,7 @@ class CameraTipSensor : public TipSensor {
     // Live cameras buffer a few frames: drop them, they predate the pressures.
     for (std::size_t i = 0; i < 2; ++i) {
       if (live_[i]) {
-        for (int k = 0; k < 4; ++k) capture_[i].grab();
+        for (int k = 0; k < 4; ++k) capture_[i].Grab();
       }
     }
     const int want = tracker_.setup().frames_per_measurement;
@@ -191,10 +188,10 @@ class CameraTipSensor : public TipSensor {
       ++tried;
       std::array<ImageBgr, 2> frames;
       bool got = true;
-      for (std::size_t i = 0; i < 2; ++i) got = capture_[i].grab() && got;
+      for (std::size_t i = 0; i < 2; ++i) got = capture_[i].Grab() && got;
       for (std::size_t i = 0; i < 2 && got; ++i) {
         cv::Mat m;
-        if (!capture_[i].retrieve(m) || m.empty() || m.type() != CV_8UC3) {
+        if (!capture_[i].Retrieve(&m) || m.empty() || m.type() != CV_8UC3) {
           got = false;
           break;
         }
@@ -224,7 +221,7 @@ class CameraTipSensor : public TipSensor {
 
  private:
   StereoTracker tracker_;
-  std::array<cv::VideoCapture, 2> capture_;
+  std::array<image_io::Capture, 2> capture_;
   std::array<bool, 2> live_{false, false};
 };
 

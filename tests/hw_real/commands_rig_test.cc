@@ -1,6 +1,8 @@
 // The real rig's commands through the softik executable: import tracker,
 // cameras track and calibrate (their errors), rig check on an exec rig.
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <cstdlib>
 
 #include <unistd.h>
 
@@ -73,6 +75,17 @@ TEST(CamerasCommand, TrackAndCalibrateErrors) {
   EXPECT_EQ(j["status"], "ok");
   EXPECT_NEAR(j["x_mm"].get<double>(), 5, 0.2);
   EXPECT_NEAR(j["z_mm"].get<double>(), 210, 0.2);
+  // Without its image plugin a camera command fails with one line naming it;
+  // commands without images do not need it.
+  ::setenv("SOFTIK_IMAGE_IO_PLUGIN", (dir / "missing.so").c_str(), 1);
+  r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b b.png", dir.path());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err.rfind("softik: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("the image plugin softik_image_io.so"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("missing.so"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(RunSoftik("collect grid --out g.csv --levels 0:200:100 --repeats 1", dir.path()).status, 0);
+  ::unsetenv("SOFTIK_IMAGE_IO_PLUGIN");
   r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b empty.png", dir.path());
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.err, "softik: error: cameras track: camera b: marker missing\n");

@@ -1,0 +1,64 @@
+// The image plugin (hw/image_io.h): images decode through it as through
+// OpenCV itself, and the softik executable does not load OpenCV's imgcodecs
+// or videoio at start-up.
+#include "hw/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+namespace softik {
+namespace {
+
+std::string Encode(const cv::Mat& img) {
+  std::vector<unsigned char> buf;
+  EXPECT_TRUE(cv::imencode(".png", img, buf));
+  return std::string(buf.begin(), buf.end());
+}
+
+TEST(ImageIo, DecodesAsOpenCvDoesAndRefusesWhatIsNotAnImage) {
+  cv::Mat img(24, 32, CV_8UC3);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(255));
+  const std::string png = Encode(img);
+  const cv::Mat color = image_io::Decode(png, image_io::kColor);
+  ASSERT_EQ(color.type(), CV_8UC3);
+  EXPECT_EQ(cv::norm(color, img, cv::NORM_INF), 0.0);
+  const cv::Mat gray = image_io::Decode(png, image_io::kGray);
+  ASSERT_EQ(gray.type(), CV_8UC1);
+  const cv::Mat expected =
+      cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE);
+  EXPECT_EQ(cv::norm(gray, expected, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(image_io::Decode("not an image at all", image_io::kColor).empty());
+  EXPECT_TRUE(image_io::Decode("", image_io::kGray).empty());
+
+  const std::filesystem::path plugin = image_io::PluginPath();
+  EXPECT_EQ(plugin.filename(), "softik_image_io.so");
+  EXPECT_TRUE(std::filesystem::exists(plugin));
+
+  image_io::Capture capture;
+  EXPECT_FALSE(capture.Open("/nonexistent/video_%04d.png", false));
+  EXPECT_FALSE(capture.Grab());
+}
+
+TEST(ImageIo, TheExecutableStartsWithoutImgcodecsOrVideoio) {
+  const char* exe = std::getenv("SOFTIK_EXE");
+  ASSERT_NE(exe, nullptr) << "run through ctest";
+  const std::string cmd = std::string("ldd '") + exe + "'";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  ASSERT_EQ(::pclose(p), 0) << out;
+  EXPECT_NE(out.find("libopencv_core"), std::string::npos) << out;  // ldd did list the libraries
+  EXPECT_EQ(out.find("libopencv_imgcodecs"), std::string::npos) << out;
+  EXPECT_EQ(out.find("libopencv_videoio"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace softik
