@@ -2,11 +2,14 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -88,10 +91,19 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
   std::vector<char*> envp;
   for (std::string& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
+  // The child's stderr goes to an in-memory file, whose last line a failure
+  // message quotes, so that softik's error stays one line;
+  // SOFTIK_EXEC_STDERR=inherit passes it through instead.
+  const char* stderr_mode = std::getenv("SOFTIK_EXEC_STDERR");
+  if (stderr_mode == nullptr || std::string_view(stderr_mode) != "inherit") {
+    stderr_fd_ = ::memfd_create("softik-exec-stderr", MFD_CLOEXEC);
+  }
   pid_ = ::fork();
   if (pid_ < 0) {
     const int err = errno;
     for (int fd : {in[0], in[1], out[0], out[1]}) ::close(fd);
+    if (stderr_fd_ >= 0) ::close(stderr_fd_);
+    stderr_fd_ = -1;
     throw RuntimeError(what() + ": fork: " + std::strerror(err));
   }
   if (pid_ == 0) {
@@ -101,6 +113,7 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
     if (::dup2(in[0], 0) < 0 || ::dup2(out[1], 1) < 0) ::_exit(127);
+    if (stderr_fd_ >= 0 && ::dup2(stderr_fd_, 2) < 0) ::_exit(127);
     ::execve("/bin/sh", const_cast<char* const*>(argv), envp.data());
     ::_exit(127);
   }
@@ -116,6 +129,8 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
   } catch (...) {
     Disconnect();
     Reap();
+    if (stderr_fd_ >= 0) ::close(stderr_fd_);
+    stderr_fd_ = -1;
     throw;
   }
 }
@@ -123,6 +138,7 @@ ExecRig::ExecRig(const std::string& command, const ExecOptions& options)
 ExecRig::~ExecRig() {
   Disconnect();
   Reap();
+  if (stderr_fd_ >= 0) ::close(stderr_fd_);
 }
 
 std::string ExecRig::ClosedReason() {
@@ -131,8 +147,30 @@ std::string ExecRig::ClosedReason() {
     exit_status_ = status;
     pid_ = -1;
   }
+  const std::string last = LastStderrLine();
   return "the command closed its stdout" +
-         (exit_status_ >= 0 ? " (" + DescribeStatus(exit_status_) + ")" : std::string());
+         (exit_status_ >= 0 ? " (" + DescribeStatus(exit_status_) + ")" : std::string()) +
+         (last.empty() ? std::string() : "; its stderr ends: " + last);
+}
+
+std::string ExecRig::LastStderrLine() const {
+  if (stderr_fd_ < 0) return "";
+  struct stat st {};
+  if (::fstat(stderr_fd_, &st) != 0 || st.st_size <= 0) return "";
+  const off_t tail = std::min<off_t>(st.st_size, 4096);
+  std::string buf(static_cast<std::size_t>(tail), '\0');
+  const ssize_t n = ::pread(stderr_fd_, buf.data(), buf.size(), st.st_size - tail);
+  if (n <= 0) return "";
+  buf.resize(static_cast<std::size_t>(n));
+  std::size_t end = buf.find_last_not_of(" \t\r\n");
+  if (end == std::string::npos) return "";
+  const std::size_t begin = buf.find_last_of("\r\n", end);
+  std::string line = buf.substr(begin == std::string::npos ? 0 : begin + 1, end + 1 - (begin == std::string::npos ? 0 : begin + 1));
+  for (char& c : line) {
+    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+  }
+  if (line.size() > 200) line = line.substr(0, 197) + "...";
+  return line;
 }
 
 void ExecRig::Reap() noexcept {

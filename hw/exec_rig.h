@@ -46,6 +46,8 @@ class ExecRig : public ProtocolRig {
 
  private:
   std::string ClosedReason() override;
+  // The last non-empty line the child wrote to stderr (at most 200 bytes), or "".
+  std::string LastStderrLine() const;
   // Closes stdin, waits, then terminates the child; idempotent.
   void Reap() noexcept;
 
@@ -53,6 +55,7 @@ class ExecRig : public ProtocolRig {
   pid_t pid_ = -1;
   int to_child_ = -1;
   int from_child_ = -1;
+  int stderr_fd_ = -1;    // the child's stderr (a memfd), or -1 when inherited
   int exit_status_ = -1;  // as from waitpid, once reaped
 };
 

@@ -117,6 +117,14 @@ TEST(RigCheckCommand, ReportsAnExecRig) {
   r = RunSoftik("rig check --rig 'exec:exit 3'", dir.path());
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("exit status 3"), std::string::npos) << r.err;
+  // A simulator's own stderr does not add lines: its last line is quoted.
+  r = RunSoftik("rig check --rig 'exec:echo starting >&2; echo model file not found >&2; exit 4'",
+                dir.path());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("exit status 4"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("its stderr ends: model file not found"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("starting"), r.err.rfind("starting")) << r.err;  // only in the command
   r = RunSoftik("rig check --rig serial:/dev/does-not-exist", dir.path());
   EXPECT_EQ(r.status, 2);
   r = RunSoftik("rig check --rig bogus", dir.path());
