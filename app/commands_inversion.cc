@@ -3,6 +3,7 @@
 // rows (solvers/train_bp.h); --forward analytical takes the calibrated
 // analytical model (--calibration, from `softik calibrate`). Either is wrapped
 // in an InversionModel and written as kind "inversion".
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -51,9 +52,15 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   if (args.forward == "bp" && !args.calibration_path.empty()) {
     throw InputError("--calibration is only for --forward analytical");
   }
-  // Validate the trainer options up front even for the analytical forward
-  // model, so a bad option never passes silently.
+  // Validate the trainer and inversion options up front even for the
+  // analytical forward model, so a bad option never passes silently.
   const TrainerOptions trainer_options = MakeTrainerOptions(args);
+  InversionOptions inversion_options;
+  if (args.tolerance_mm) {
+    inversion_options.tolerance_mm = *args.tolerance_mm;
+    inversion_options.early_exit_mm = std::min(inversion_options.early_exit_mm, *args.tolerance_mm);
+  }
+  if (std::string why; !inversion_options.IsValid(&why)) throw InputError("--tolerance-mm: " + why);
   const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
   const Split split = MakeSplit(pairs, split_kind);
   const Pairs train = Subset(pairs, split.train);
@@ -96,7 +103,7 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     opts["calibration_sha256"] = Sha256OfFile(args.calibration_path);
     text << "forward model: " << analytical->name() << " from " << args.calibration_path << "\n";
   }
-  InversionModel model(std::move(forward), InversionOptions{}, limits);
+  InversionModel model(std::move(forward), inversion_options, limits);
   const double train_rms = ForwardRmsMm(model.forward(), train);
   const double test_rms = ForwardRmsMm(model.forward(), test);
 

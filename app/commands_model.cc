@@ -192,6 +192,7 @@ TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
 }
 
 TrainOutcome TrainBp(const TrainArgs& args) {
+  if (args.tolerance_mm) throw InputError("--tolerance-mm is only for --model inversion");
   const TrainerOptions options = MakeTrainerOptions(args);
   const PressureLimits limits = ParseLimits(args.limits);
   const SplitKind split_kind = ParseSplit(args.split);
@@ -276,6 +277,9 @@ void RegisterModelCommands(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--calibration", args->calibration_path,
                     "inversion: analytical.json from softik calibrate");
+    cmd->add_option("--tolerance-mm", args->tolerance_mm,
+                    "inversion: a target is reachable when the forward model comes within "
+                    "this distance of it (default 1)");
     AddSeedOption(cmd, &args->seed);
     AddLimitsOption(cmd, &args->limits);
     AddThreadsOption(cmd, &args->threads);

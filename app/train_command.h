@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -37,6 +38,7 @@ struct TrainArgs {
   bool json = false;               // --json
   std::string forward = "bp";      // --forward bp|analytical (inversion)
   std::string calibration_path;    // --calibration analytical.json (inversion)
+  std::optional<double> tolerance_mm;  // --tolerance-mm (inversion): reachable within this
 };
 
 // The --json object (keys kind, iterations, train_loss, seconds, termination,

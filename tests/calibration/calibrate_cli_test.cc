@@ -11,6 +11,7 @@
 
 #include "core/dataset.h"
 #include "models/analytical_model.h"
+#include "models/inversion_model.h"
 #include "models/model_file.h"
 #include "test_util.h"
 
@@ -197,6 +198,27 @@ TEST(TrainInversionCli, AnalyticalForwardFromACalibration) {
   EXPECT_EQ(RunSoftik("train --data grid.csv --model inversion --forward nn --out x.json",
                       dir.path())
                 .status,
+            2);
+  // --tolerance-mm sets the distance within which a target counts as reached;
+  // it must be > 0, and means nothing for a BP network.
+  const auto tol = RunSoftik(
+      "train --data grid.csv --model inversion --forward analytical --calibration a.json "
+      "--tolerance-mm 2.5 --out tol.json --json",
+      dir.path());
+  ASSERT_EQ(tol.status, 0) << tol.err;
+  EXPECT_EQ(nlohmann::json::parse(tol.out)["tolerance_mm"], 2.5);
+  const LoadedModel loaded = LoadModel(dir / "tol.json");
+  const auto* inversion = dynamic_cast<const InversionModel*>(loaded.model.get());
+  ASSERT_NE(inversion, nullptr);
+  EXPECT_EQ(inversion->options().tolerance_mm, 2.5);
+  for (const char* bad : {"0", "-1", "nan"}) {
+    const auto r2 = RunSoftik(
+        std::string("train --data grid.csv --model inversion --forward analytical --calibration "
+                    "a.json --out x.json --tolerance-mm ") + bad,
+        dir.path());
+    EXPECT_EQ(r2.status, 2) << bad << ": " << r2.err;
+  }
+  EXPECT_EQ(RunSoftik("train --data grid.csv --model bp --tolerance-mm 2 --out x.json", dir.path()).status,
             2);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.json"));
 }
