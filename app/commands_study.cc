@@ -212,6 +212,9 @@ void AddSweepArgs(CLI::App* cmd, SweepArgs* a) {
   cmd->add_option("--epochs", a->training.max_iterations, "N_T: iterations at most")->capture_default_str();
   cmd->add_option("--goal", a->training.goal_mse, "N_P: goal training MSE (standardised)")->capture_default_str();
   cmd->add_option("--gd-mode", a->training.gd_mode, "gradient descent: batch | online")->capture_default_str();
+  cmd->add_option("--input-decay", a->training.input_decay,
+                  "L2 penalty on the input->hidden weights (0: none, the paper's training)")
+      ->capture_default_str();
   cmd->add_option("--validation", a->validation, "share of training rows held out to choose")
       ->capture_default_str();
   cmd->add_option("--split", a->split, "paper | all")->capture_default_str();
@@ -243,6 +246,10 @@ void WriteSweepFiles(const SweepArgs& a, const std::string& kind, const std::vec
   nlohmann::ordered_json j = SweepJson(kind, runs, best, false);
   j["data"] = {{"path", a.data}, {"sha256", Sha256OfFile(a.data)}};
   j["seed"] = a.seed;
+  j["training"] = nlohmann::ordered_json::parse(a.training.ToJsonString());
+  j["split"] = a.split;
+  j["validation"] = a.validation;
+  j["limits"] = a.limits;
   WriteFileAtomic(a.out + "/sweep.json", j.dump(1) + "\n");
   WriteFileAtomic(a.out + "/runs.csv", SweepRunsCsv(runs));
 }
@@ -361,7 +368,8 @@ void RegisterStudy(CLI::App& app) {
   paper->add_option("--goal", o.training.goal_mse, "N_P: goal training MSE, standardised")->capture_default_str();
   paper->add_option("--waypoints", a->waypoints, "figure-8 waypoints (default 41)")
       ->check(CLI::NonNegativeNumber);
-  paper->add_option("--levels", a->levels, "grid levels MIN:MAX:STEP or a,b,c kPa (default 0:200:40)");
+  paper->add_option("--levels", a->levels, "grid levels MIN:MAX:STEP or a,b,c kPa (default: six evenly spaced across the "
+                    "limits, 0:200:40 on 0:200)");
   paper->add_option("--grid-repeats", a->grid_repeats, "passes over the grid (default 5)")
       ->check(CLI::NonNegativeNumber);
   paper->add_option("--validation", o.validation_fraction, "share of training rows held out to choose")
@@ -372,6 +380,9 @@ void RegisterStudy(CLI::App& app) {
                   "fit the analytical model's chamber offset d to the grid data even on --rig sim (other "
                   "rigs always do: their geometry is not known)");
   paper->add_option("--gd-mode", o.training.gd_mode, "gradient descent: online | batch")->capture_default_str();
+  paper->add_option("--input-decay", o.training.input_decay,
+                    "L2 penalty on the networks' input->hidden weights (0: none, the paper's training)")
+      ->capture_default_str();
   paper->add_option("--gnuplot", o.gnuplot, "gnuplot executable")->capture_default_str();
   paper->add_flag("--no-pointer", a->no_pointer,
                   "do not record this study as the one `softik drive --model best` uses");

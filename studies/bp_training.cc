@@ -1,5 +1,7 @@
 #include "studies/bp_training.h"
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -22,6 +24,10 @@ bool BpTrainSettings::IsValid(std::string* error) const {
     *error = "--gd-mode must be batch or online";
     return false;
   }
+  if (!(input_decay >= 0.0) || !std::isfinite(input_decay)) {
+    *error = "--input-decay must be a number >= 0";
+    return false;
+  }
   if (restarts < 1 || restarts > 1000) {
     *error = "--restarts must be in [1, 1000]";
     return false;
@@ -35,6 +41,7 @@ std::string BpTrainSettings::ToJsonString() const {
   j["goal_mse"] = goal_mse;
   j["gd_mode"] = gd_mode;
   j["restarts"] = restarts;
+  if (input_decay > 0.0) j["input_decay"] = input_decay;
   return j.dump();
 }
 
@@ -50,6 +57,7 @@ TrainerOptions TrainerOptionsOf(const SweepRunSpec& spec, const BpTrainSettings&
   ParseGdMode(settings.gd_mode, &o.gd_mode);
   o.seed = spec.seed;
   o.restarts = settings.restarts;
+  o.input_decay = settings.input_decay;
   o.num_threads = 1;
   return o;
 }

@@ -24,6 +24,9 @@ struct BpTrainSettings {
   // barely move in 500 epochs (see the report's Fig. 6a).
   std::string gd_mode = "online";
   int restarts = 1;          // random initialisations per training
+  // L2 penalty on the input -> hidden weights (solvers/trainer.h); 0: none,
+  // the paper's training.
+  double input_decay = 0.0;
   bool IsValid(std::string* error) const;
   // The settings as a JSON object text, for provenance.
   std::string ToJsonString() const;

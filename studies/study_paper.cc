@@ -379,6 +379,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   fo.goal_mse = 0.0;  // a strong baseline: no early stop at the inverse's goal
   fo.seed = DeriveSeed(options.seed, 103);
   fo.restarts = options.training.restarts;
+  fo.input_decay = options.training.input_decay;
   TrainingSummary forward_summary;
   std::unique_ptr<ForwardModel> forward_bp = TrainBpForward(data.fit, fo, &forward_summary);
   const InversionModel inversion_bp(std::move(forward_bp), InversionOptions{}, limits);
@@ -683,7 +684,11 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                 ", " + std::to_string(options.hidden.repeats) + " seeded trainings each with the trainers " +
                 JoinStrings(options.hidden.trainers) + " (gd at lr = " + FormatDouble(options.hidden.lr) + "), " +
                 std::to_string(options.training.max_iterations) + " iterations at most, goal MSE " +
-                FormatDouble(options.training.goal_mse) + ". Chosen: the trainer and size with the highest "
+                FormatDouble(options.training.goal_mse) +
+                (options.training.input_decay > 0.0
+                     ? ", input-weight decay " + FormatDouble(options.training.input_decay)
+                     : std::string()) +
+                ". Chosen: the trainer and size with the highest "
                 "median validation R^2, " + hidden_choice.trainer + " 3-" + std::to_string(hidden_choice.hidden) +
                 "-3 (median validation R^2 " + Fixed(hidden_choice.median_validation_r2, 4) +
                 "), and its run with the best validation R^2 (run " + std::to_string(hidden_choice.run) +

@@ -279,6 +279,25 @@ TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
   EXPECT_EQ(ReadText(dir / "real/table1.csv"), ReadText((Root() / "one/table1.csv").string()));
 }
 
+// --input-decay trains the study's networks with the penalty, says so, and
+// changes them; the default study records none.
+TEST_F(StudyTest, InputDecayReachesTheNetworksAndTheReport) {
+  ASSERT_EQ(one_.status, 0) << one_.err;
+  EXPECT_FALSE(nlohmann::json::parse(ReadText(Root() / "one/metrics.json"))["options"]["training"].contains("input_decay"));
+  ScratchDir dir;
+  const std::string samples = (Root() / "one/data/samples.csv").string();
+  const std::string elong = (Root() / "one/data/elongation.csv").string();
+  const auto r = RunSoftik(std::string("study paper --out dec --input-decay 1e-5 ") + kSmall + " --data '" +
+                               samples + "' --elongation '" + elong + "'",
+                           dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(ReadText(dir / "dec/metrics.json"))["options"]["training"]["input_decay"], 1e-5);
+  EXPECT_NE(ReadText(dir / "dec/report.md").find("input-weight decay"), std::string::npos);
+  EXPECT_NE(ReadText(dir / "dec/table1.csv"), ReadText((Root() / "one/table1.csv").string()));
+  EXPECT_EQ(RunSoftik(std::string("study paper --out bad --input-decay -1 ") + kSmall, dir.path()).status, 2);
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
 TEST(Study, FailureLeavesNothingHalfWritten) {
   ScratchDir dir;
   // Fails before any work: no gnuplot.
@@ -354,6 +373,18 @@ TEST(Study, TrajectoryAndSweepCommands) {
   for (const char* f : {"sweep.json", "runs.csv", "fig5.svg"}) {
     EXPECT_EQ(ReadText(dir / (std::string("h1/") + f)), ReadText(dir / (std::string("h2/") + f))) << f;
   }
+  // sweep.json records how the networks were trained; --input-decay reaches them.
+  const auto h1 = nlohmann::json::parse(ReadText(dir / "h1/sweep.json"));
+  EXPECT_EQ(h1["training"]["max_iterations"], 60);
+  EXPECT_FALSE(h1["training"].contains("input_decay"));
+  r = RunSoftik(sweep + "--out h3 --input-decay 1e-4", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(ReadText(dir / "h3/sweep.json"))["training"]["input_decay"], 1e-4);
+  EXPECT_NE(ReadText(dir / "h1/runs.csv"), ReadText(dir / "h3/runs.csv"));
+  r = RunSoftik(sweep + "--out h4 --input-decay -1", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--input-decay"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "h4"));
   r = RunSoftik("sweep lr --data grid.csv --lrs 0.01,0.1 --hidden 8 --epochs 60 --out lr --seed 3", dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* f : {"sweep.json", "runs.csv", "losses.csv", "fig6a.svg", "fig6b.svg"}) {
