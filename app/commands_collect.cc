@@ -89,7 +89,8 @@ void RegisterCollectCommands(CLI::App& app) {
   AddRigOptions(grid, args.get());
   grid->add_option("--levels", args->levels,
                    "levels MIN:MAX:STEP or a list a,b,c, kPa; not given: six evenly spaced "
-                   "across the rig's limits (0:200:40 on 0:200)");
+                   "across the rig's limits (0:200:40 on 0:200)")
+      ->capture_default_str();
   grid->callback([args, grid] {
     GridProtocol protocol;
     if (grid->count("--levels") > 0) protocol.levels_kpa = ParseLevels(args->levels, "--levels");
