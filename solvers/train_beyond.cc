@@ -8,17 +8,11 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/seed.h"
 #include "solvers/train_bp.h"
 
 namespace softik {
 namespace {
-
-std::uint64_t Mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -83,7 +77,7 @@ std::unique_ptr<EnsembleModel> TrainEnsemble(const Pairs& train, const EnsembleO
   std::vector<double> mse(k_members, 0.0);
   ParallelFor(k_members, options.num_threads, [&](std::size_t k) {
     TrainerOptions o = base;
-    o.seed = Mix(base.seed ^ Mix(k + 1));
+    o.seed = SplitMix64(base.seed ^ SplitMix64(k + 1));
     o.num_threads = 1;
     std::vector<Vec3> tips, pressures;
     tips.reserve(train.size());

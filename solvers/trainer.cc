@@ -10,18 +10,11 @@
 
 #include "core/error.h"
 #include "core/parallel.h"
+#include "core/seed.h"
 #include "solvers/trainer_internal.h"
 
 namespace softik {
 namespace {
-
-// SplitMix64: decorrelates the seeds of successive restarts.
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 // Uniform in [lo, hi) from the top 53 bits: identical on every platform,
 // unlike std::uniform_real_distribution.
