@@ -90,6 +90,7 @@ void RunCalibrate(const CalibrateArgs& args) {
       throw FileError(args.grid_path, 0, 0, e.what());
     }
     result.parameters.d_mm = offset.d_mm;
+    result.parameters.rotation_deg = offset.rotation_deg;
   }
   AnalyticalInverseModel model(result.parameters, limits);
 
@@ -139,6 +140,7 @@ void RunCalibrate(const CalibrateArgs& args) {
     j["d_mm"] = result.parameters.d_mm;
     j["d_fitted"] = !args.grid_path.empty();
     if (!args.grid_path.empty()) j["d_fit_rms_tip_error_mm"] = JsonDouble(offset.rms_tip_error_mm);
+    j["rotation_deg"] = result.parameters.rotation_deg;
     j["cap_mm"] = result.parameters.cap_mm;
     j["chamber_area_mm2"] = result.parameters.chamber_area_mm2;
     j["projected_area_mm2"] = result.parameters.projected_area_mm2;

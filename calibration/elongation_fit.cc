@@ -253,7 +253,13 @@ std::string CalibrationResult::BriefReport() const {
     s += "mu0 = unknown (eq. 22 needs the areas A and A')\n";
   }
   s += Format("rms residual = %.4g kPa over n = %.0f rows\n", rms_residual_kpa, n);
-  s += Format("geometry: d = %.6g mm, cap = %.6g mm\n", parameters.d_mm, parameters.cap_mm);
+  s += Format("geometry: d = %.6g mm, cap = %.6g mm", parameters.d_mm, parameters.cap_mm);
+  if (parameters.rotation_deg != 0.0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ", chambers turned by %.4g deg", parameters.rotation_deg);
+    s += buf;
+  }
+  s += "\n";
   s += "ceres: " + std::to_string(iterations) + " iterations, " + termination + "\n";
   return s;
 }

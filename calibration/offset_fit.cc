@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "core/error.h"
 #include "models/cc_kinematics.h"
@@ -43,15 +44,33 @@ OffsetFitResult FitChamberOffset(const std::vector<Vec3>& pressures_kpa, const s
     throw InputError("chamber offset fit: every row has equal pressures; the chamber offset d "
                      "needs rows that bend the actuator");
   }
-  const auto cost = [&](double d_mm) {
-    double sum = 0.0;
+  // Model tips in the body's frame at d; the rotation about z that carries
+  // them closest to the measured tips maximises sum a.(R b) in the xy-plane.
+  std::vector<Vec3> model(lengths.size());
+  const auto rotation_for = [&](double d_mm) {
+    double cross = 0.0, dot = 0.0;
     for (std::size_t i = 0; i < lengths.size(); ++i) {
       double tip[3];
       cc::TipFromLengths(lengths[i].data(), d_mm, params.cap_mm, tip);
-      sum += (Vec3(tip[0], tip[1], tip[2]) - tips_mm[i]).squaredNorm();
+      model[i] = Vec3(tip[0], tip[1], tip[2]);
+      cross += model[i].x() * tips_mm[i].y() - model[i].y() * tips_mm[i].x();
+      dot += model[i].x() * tips_mm[i].x() + model[i].y() * tips_mm[i].y();
     }
-    return std::isfinite(sum) ? sum / static_cast<double>(lengths.size()) : HUGE_VAL;
+    if (!options.fit_rotation) return params.rotation_deg * std::numbers::pi / 180.0;
+    return std::isfinite(cross) && std::isfinite(dot) ? std::atan2(cross, dot) : 0.0;
   };
+  const auto cost_at = [&](double d_mm, double* rotation_rad) {
+    const double r = rotation_for(d_mm);
+    if (rotation_rad != nullptr) *rotation_rad = r;
+    const double c = std::cos(r), s = std::sin(r);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      const Vec3& a = model[i];
+      sum += (Vec3(c * a.x() - s * a.y(), s * a.x() + c * a.y(), a.z()) - tips_mm[i]).squaredNorm();
+    }
+    return std::isfinite(sum) ? sum / static_cast<double>(model.size()) : HUGE_VAL;
+  };
+  const auto cost = [&](double d_mm) { return cost_at(d_mm, nullptr); };
   // Coarse scan in log d, then golden-section search between the best
   // point's neighbours.
   const double a = std::log(options.d_min_mm), b = std::log(options.d_max_mm);
@@ -83,6 +102,9 @@ OffsetFitResult FitChamberOffset(const std::vector<Vec3>& pressures_kpa, const s
     r.d_mm = std::exp(a + (b - a) * best / (n - 1));
     c = best_cost;
   }
+  double rotation_rad = 0.0;
+  c = cost_at(r.d_mm, &rotation_rad);
+  r.rotation_deg = rotation_rad * 180.0 / std::numbers::pi;
   r.rms_tip_error_mm = std::sqrt(c);
   r.at_bound = best == 0 || best == n - 1;
   r.n = static_cast<int>(lengths.size());

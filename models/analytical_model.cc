@@ -1,6 +1,7 @@
 #include "models/analytical_model.h"
 
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,9 @@ bool AnalyticalParameters::IsValid(std::string* error) const {
   if ((chamber_area_mm2 > 0.0) != (projected_area_mm2 > 0.0)) {
     return fail("analytical model: give both areas A and A' (eq. 22) or neither");
   }
+  if (!std::isfinite(rotation_deg) || std::abs(rotation_deg) > 360.0) {
+    return fail("analytical model: rotation_deg must be finite, in [-360, 360]");
+  }
   return true;
 }
 
@@ -52,6 +56,7 @@ void AnalyticalParameters::ToJson(nlohmann::json* j) const {
   (*j)["cap_mm"] = cap_mm;
   (*j)["chamber_area_mm2"] = chamber_area_mm2;
   (*j)["projected_area_mm2"] = projected_area_mm2;
+  if (rotation_deg != 0.0) (*j)["rotation_deg"] = rotation_deg;
 }
 
 AnalyticalParameters AnalyticalParameters::FromJson(const nlohmann::json& j,
@@ -63,6 +68,7 @@ AnalyticalParameters AnalyticalParameters::FromJson(const nlohmann::json& j,
   p.cap_mm = JsonNumber(j, "cap_mm", path);
   p.chamber_area_mm2 = JsonNumber(j, "chamber_area_mm2", path);
   p.projected_area_mm2 = JsonNumber(j, "projected_area_mm2", path);
+  if (j.contains("rotation_deg")) p.rotation_deg = JsonNumber(j, "rotation_deg", path);
   std::string why;
   if (!p.IsValid(&why)) throw FileError(path, 0, 0, "model file: " + why);
   return p;
@@ -86,9 +92,21 @@ double AnalyticalLengthMm(const AnalyticalParameters& params, double pressure_kp
   return params.l0_mm * lambda;
 }
 
+Mat3 AnalyticalRotation(const AnalyticalParameters& params) {
+  if (params.rotation_deg == 0.0) return Mat3::Identity();
+  const double r = params.rotation_deg * std::numbers::pi / 180.0;
+  Mat3 m;
+  m << std::cos(r), -std::sin(r), 0.0, std::sin(r), std::cos(r), 0.0, 0.0, 0.0, 1.0;
+  return m;
+}
+
 Vec3 AnalyticalPressuresKpa(const AnalyticalParameters& params, const Vec3& tip_mm,
                             bool* in_domain) {
-  const double tip[3] = {tip_mm.x(), tip_mm.y(), tip_mm.z()};
+  // In the body's frame, where the chambers sit at DATA.md's angles.
+  const Vec3 local = params.rotation_deg == 0.0
+                         ? tip_mm
+                         : Vec3(AnalyticalRotation(params).transpose() * tip_mm);
+  const double tip[3] = {local.x(), local.y(), local.z()};
   double l[3];
   const bool ok = cc::LengthsFromTip(tip, params.d_mm, params.cap_mm, l);
   if (in_domain != nullptr) *in_domain = ok;
@@ -129,16 +147,23 @@ Vec3 AnalyticalTipMm(const AnalyticalParameters& params, const Vec3& pressures_k
       d_luv_d_l(2, i) = g * cc::kChamberSin[i];
     }
     *jacobian_mm_per_kpa = d_tip_d_luv * d_luv_d_l * Vec3(dl_dp[0], dl_dp[1], dl_dp[2]).asDiagonal();
+    if (params.rotation_deg != 0.0) *jacobian_mm_per_kpa = AnalyticalRotation(params) * *jacobian_mm_per_kpa;
   }
-  return Vec3(tip[0], tip[1], tip[2]);
+  const Vec3 local(tip[0], tip[1], tip[2]);
+  return params.rotation_deg == 0.0 ? local : Vec3(AnalyticalRotation(params) * local);
 }
 
 namespace {
 
 std::string DescribeParameters(const char* what, const AnalyticalParameters& p) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%s (k=%.4g MPa^-1, l0=%.4g mm, d=%.4g mm, cap=%.4g mm)", what,
-                p.k_per_mpa, p.l0_mm, p.d_mm, p.cap_mm);
+  char buf[200];
+  if (p.rotation_deg == 0.0) {
+    std::snprintf(buf, sizeof buf, "%s (k=%.4g MPa^-1, l0=%.4g mm, d=%.4g mm, cap=%.4g mm)", what,
+                  p.k_per_mpa, p.l0_mm, p.d_mm, p.cap_mm);
+  } else {
+    std::snprintf(buf, sizeof buf, "%s (k=%.4g MPa^-1, l0=%.4g mm, d=%.4g mm, cap=%.4g mm, rotation=%.4g deg)",
+                  what, p.k_per_mpa, p.l0_mm, p.d_mm, p.cap_mm, p.rotation_deg);
+  }
   return buf;
 }
 

@@ -37,6 +37,10 @@ struct AnalyticalParameters {
   // rig's configuration (studies/analytical_geometry.h).
   double chamber_area_mm2 = 0.0;    // A, one chamber, mm^2
   double projected_area_mm2 = 0.0;  // A', the body's net cross-section, mm^2
+  // The chambers sit at 90 + r, 210 + r and 330 + r deg from +x towards +y
+  // (DATA.md's angles when r = 0): a body turned about its axis in the
+  // tip's frame, r in [-360, 360]. Written to model files only when not 0.
+  double rotation_deg = 0.0;
 
   // k, l0, d > 0 and finite, cap >= 0, areas >= 0 (both or neither > 0).
   bool IsValid(std::string* error) const;
@@ -55,6 +59,10 @@ double AnalyticalPressureKpa(const AnalyticalParameters& params, double length_m
 // method; fills d length / d pressure (mm/kPa) when non-null.
 double AnalyticalLengthMm(const AnalyticalParameters& params, double pressure_kpa,
                           double* dlength_dpressure_mm_per_kpa = nullptr);
+
+// Rz(rotation_deg): from the body's frame (chambers at DATA.md's angles) to
+// the tip's.
+Mat3 AnalyticalRotation(const AnalyticalParameters& params);
 
 // The whole inverse model: chamber lengths by eqs. (11)-(17), pressures by
 // eqs. (19)-(21), kPa, unclipped. Sets *in_domain false (and leaves NaN for

@@ -348,6 +348,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   if (geometry.fit_d) {
     offset_fit = FitChamberOffset(data.fit.pressures_kpa, data.fit.tips_mm, cal.parameters);
     cal.parameters.d_mm = offset_fit->d_mm;
+    cal.parameters.rotation_deg = offset_fit->rotation_deg;
   }
   const AnalyticalInverseModel analytical(cal.parameters, limits);
   stage("calibration");
@@ -737,6 +738,11 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                                   " mm" + (offset_fit->at_bound ? ", at the search bound: not identified" : "") +
                                   ")"
                             : std::string()) +
+                (cal.parameters.rotation_deg != 0.0
+                     ? ", the body turned by " + Fixed(cal.parameters.rotation_deg, 2) +
+                           " deg about its axis (chambers at 90, 210, 330 deg plus that angle" +
+                           (offset_fit ? ", fitted with d" : "") + ")"
+                     : std::string()) +
                 (std::isfinite(cal.mu0_mpa) ? ", areas A = " + Fixed(cal.parameters.chamber_area_mm2, 2) +
                                                   " mm^2 and A' = " + Fixed(cal.parameters.projected_area_mm2, 2) +
                                                   " mm^2"
@@ -834,6 +840,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                       {"mu0_mpa", Num(cal.mu0_mpa)}, {"mu0_stderr", Num(cal.mu0_stderr_mpa)},
                       {"rms_residual_kpa", Num(cal.rms_residual_kpa)}, {"n", cal.n},
                       {"d_mm", cal.parameters.d_mm}, {"cap_mm", cal.parameters.cap_mm},
+                      {"rotation_deg", cal.parameters.rotation_deg},
                       {"chamber_area_mm2", cal.parameters.chamber_area_mm2},
                       {"projected_area_mm2", cal.parameters.projected_area_mm2},
                       {"geometry_source", geometry.source},

@@ -59,6 +59,29 @@ TEST(OffsetFit, NoisyTipsGiveANearbyOffset) {
   EXPECT_GT(r.rms_tip_error_mm, 0.1);
 }
 
+// A rig whose body is turned in the cameras' frame: d and the rotation come
+// out of the data together; without fit_rotation the given rotation stays.
+TEST(OffsetFit, RecoversTheRotationWithTheOffset) {
+  for (const double rotation : {-90.0, 17.5, 150.0}) {
+    AnalyticalParameters truth;
+    truth.d_mm = 13.0;
+    truth.rotation_deg = rotation;
+    const Rows rows = GridOf(truth);
+    AnalyticalParameters start = truth;
+    start.d_mm = 10.0;
+    start.rotation_deg = 0.0;
+    const OffsetFitResult r = FitChamberOffset(rows.p, rows.tip, start);
+    EXPECT_NEAR(r.d_mm, 13.0, 1e-6) << rotation;
+    EXPECT_NEAR(r.rotation_deg, rotation, 1e-6) << rotation;
+    EXPECT_LT(r.rms_tip_error_mm, 1e-6) << rotation;
+    OffsetFitOptions fixed;
+    fixed.fit_rotation = false;
+    const OffsetFitResult f = FitChamberOffset(rows.p, rows.tip, start, fixed);
+    EXPECT_EQ(f.rotation_deg, 0.0);
+    EXPECT_GT(f.rms_tip_error_mm, 1.0) << rotation;  // the turn is not explained by d
+  }
+}
+
 TEST(OffsetFit, RefusesDataThatCannotIdentifyIt) {
   AnalyticalParameters p;
   std::vector<Vec3> pressures = {Vec3::Constant(0), Vec3::Constant(100), Vec3::Constant(200)};

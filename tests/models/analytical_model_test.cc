@@ -379,6 +379,59 @@ TEST(AnalyticalModelFile, SavesAndLoads) {
   }
 }
 
+// A body turned about its axis: the tips turn with it, the inverse undoes
+// the turn, the Jacobian turns too, and the model file keeps the angle.
+TEST(AnalyticalRotation, TurnsTheTipsAndTheirInverse) {
+  const AnalyticalParameters plain = Params(0.0);
+  AnalyticalParameters turned = plain;
+  turned.rotation_deg = 30.0;
+  const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6);
+  double worst_kpa = 0.0;
+  for (const Vec3& pk : PressureSet()) {
+    const Vec3 a = AnalyticalTipMm(plain, pk);
+    Mat3 j;
+    const Vec3 b = AnalyticalTipMm(turned, pk, &j);
+    EXPECT_LT((b - Vec3(c * a.x() - s * a.y(), s * a.x() + c * a.y(), a.z())).norm(), 1e-9);
+    bool ok = false;
+    const Vec3 back = AnalyticalPressuresKpa(turned, b, &ok);
+    ASSERT_TRUE(ok) << pk.transpose();
+    worst_kpa = std::max(worst_kpa, (back - pk).cwiseAbs().maxCoeff());
+    const double h = 1e-3;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 lo = pk, hi = pk;
+      lo[k] -= h;
+      hi[k] += h;
+      const Vec3 fd = (AnalyticalTipMm(turned, hi) - AnalyticalTipMm(turned, lo)) / (2 * h);
+      EXPECT_LT((j.col(k) - fd).norm(), 1e-7 + 1e-6 * fd.norm()) << pk.transpose() << " col " << k;
+    }
+  }
+  EXPECT_LT(worst_kpa, 1e-7);
+  // Chamber 1 alone bends the tip away from it: towards -y on DATA.md's
+  // placement, towards 270 + 30 deg here.
+  const Vec3 bent = AnalyticalTipMm(turned, Vec3(150, 0, 0));
+  EXPECT_NEAR(std::atan2(bent.y(), bent.x()) * 180 / M_PI, -60.0, 1e-6);
+
+  std::string why;
+  turned.rotation_deg = 400;
+  EXPECT_FALSE(turned.IsValid(&why));
+  EXPECT_NE(why.find("rotation_deg"), std::string::npos);
+  turned.rotation_deg = NAN;
+  EXPECT_FALSE(turned.IsValid(&why));
+
+  testing::ScratchDir dir;
+  turned.rotation_deg = -90.0;
+  SaveModel(dir / "r.json", AnalyticalInverseModel(turned, PressureLimits{}), Provenance{});
+  const LoadedModel loaded = LoadModel(dir / "r.json");
+  const auto& back = dynamic_cast<const AnalyticalInverseModel&>(*loaded.model);
+  EXPECT_EQ(back.parameters().rotation_deg, -90.0);
+  EXPECT_NE(back.name().find("rotation=-90 deg"), std::string::npos) << back.name();
+  // An unturned body's file has no rotation member (files from before it load alike).
+  SaveModel(dir / "p.json", AnalyticalInverseModel(plain, PressureLimits{}), Provenance{});
+  EXPECT_EQ(testing::ReadText(dir / "p.json").find("rotation_deg"), std::string::npos);
+  EXPECT_EQ(dynamic_cast<const AnalyticalInverseModel&>(*LoadModel(dir / "p.json").model).parameters().rotation_deg,
+            0.0);
+}
+
 TEST(AnalyticalForwardModel, SavesAndLoadsItsBody) {
   AnalyticalForwardModel fwd(Params(0));
   nlohmann::json body;

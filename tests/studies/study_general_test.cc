@@ -125,9 +125,19 @@ TEST(StudyGeneral, ResolvesGeometryBySimOrOtherRig) {
   EXPECT_GT(sim.parameters.mu0_mpa(), 0.0);
   EXPECT_THROW(ResolveAnalyticalGeometry("sim", dir / "adapter.json", 0.0), Error);  // not a RigConfig
   EXPECT_EQ(sim.source.find("NOTE"), std::string::npos);
+  EXPECT_EQ(sim.parameters.rotation_deg, 0.0);
+  // Chambers 120 deg apart but turned: modelled with that rotation, no note.
   WriteText(dir / "turned.json", R"({"geometry": {"chamber_angles_deg": [0, 120, 240]}})");
-  EXPECT_NE(ResolveAnalyticalGeometry("sim", dir / "turned.json", 0.0).source.find("differ from DATA.md"),
-            std::string::npos);
+  const AnalyticalGeometry turned = ResolveAnalyticalGeometry("sim", dir / "turned.json", 0.0);
+  EXPECT_NEAR(turned.parameters.rotation_deg, -90.0, 1e-9);
+  EXPECT_EQ(turned.source.find("NOTE"), std::string::npos) << turned.source;
+  WriteText(dir / "wrapped.json", R"({"geometry": {"chamber_angles_deg": [100, 220, -20]}})");
+  EXPECT_NEAR(ResolveAnalyticalGeometry("sim", dir / "wrapped.json", 0.0).parameters.rotation_deg, 10.0, 1e-9);
+  // Not 120 deg apart: the nearest turned placement, and the report says so.
+  WriteText(dir / "uneven.json", R"({"geometry": {"chamber_angles_deg": [90, 200, 330]}})");
+  const AnalyticalGeometry uneven = ResolveAnalyticalGeometry("sim", dir / "uneven.json", 0.0);
+  EXPECT_NE(uneven.source.find("not 120 deg apart"), std::string::npos) << uneven.source;
+  EXPECT_NEAR(uneven.parameters.rotation_deg, -10.0 / 3.0, 0.01);  // the offsets' circular mean
 }
 
 // The example adapter is a constant-curvature simulator with its own d: the
