@@ -208,6 +208,25 @@ TEST(StudyGeneral, OtherActuatorsGetTheirOwnWorkspace) {
   EXPECT_LT(half_width["short"], 0.6 * half_width["long"]);
 }
 
+// A body turned about its axis (chambers at 0, 120, 240 deg): the analytical
+// model turns with it and drives the figure-8 as well as on the default body.
+TEST(StudyGeneral, ATurnedBodyKeepsTheAnalyticalModelOnTarget) {
+  ScratchDir dir;
+  WriteText(dir / "turned.json", R"({"geometry": {"chamber_angles_deg": [0, 120, 240]}})");
+  WriteText(dir / "plain.json", "{}");
+  for (const char* name : {"plain", "turned"}) {
+    const auto r = RunSoftik(std::string("study paper --out ") + name + " --rig-config " + name +
+                                 ".json --seed 8 " + kSmall,
+                             dir.path());
+    ASSERT_EQ(r.status, 0) << name << ": " << r.err;
+  }
+  EXPECT_NEAR(Metrics(dir, "turned")["calibration"]["rotation_deg"].get<double>(), -90.0, 1e-9);
+  for (const char* model : {"analytical", "inversion-analytical"}) {
+    EXPECT_LT(Table1(dir, "turned", model), 1.2 * Table1(dir, "plain", model) + 1.0) << model;
+  }
+  EXPECT_NE(ReadText(dir / "turned/report.md").find("turned by -90"), std::string::npos);
+}
+
 // The example adapter as it comes (its own d, no configuration) through the
 // whole study, and a second seed: nothing rests on one lucky seed.
 TEST(StudyGeneral, ExecAdapterStudyEndToEndOnTwoSeeds) {
