@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "test_util.h"
+
 namespace softik {
 namespace {
 
@@ -40,9 +42,32 @@ TEST(ImageIo, DecodesAsOpenCvDoesAndRefusesWhatIsNotAnImage) {
   EXPECT_EQ(plugin.filename(), "softik_image_io.so");
   EXPECT_TRUE(std::filesystem::exists(plugin));
 
+}
+
+// A camera source can be an image sequence (cameras.yml `source:
+// frames/a_%04d.png`): its frames come back in order, as written.
+TEST(ImageIo, CaptureReadsAnImageSequenceInOrder) {
+  testing::ScratchDir dir;
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 3; ++k) {
+    cv::Mat img(20, 30, CV_8UC3, cv::Scalar(10 + 60 * k, 200 - 50 * k, 90));
+    img.at<cv::Vec3b>(k, 2 * k) = cv::Vec3b(255, 0, 255);
+    char name[32];
+    std::snprintf(name, sizeof name, "a_%04d.png", k);
+    ASSERT_TRUE(cv::imwrite(dir / name, img));
+    frames.push_back(img);
+  }
   image_io::Capture capture;
-  EXPECT_FALSE(capture.Open("/nonexistent/video_%04d.png", false));
-  EXPECT_FALSE(capture.Grab());
+  EXPECT_FALSE(capture.Grab());  // not opened
+  ASSERT_TRUE(capture.Open(dir / "a_%04d.png", false));
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_TRUE(capture.Grab()) << "frame " << k;
+    cv::Mat m;
+    ASSERT_TRUE(capture.Retrieve(&m)) << "frame " << k;
+    ASSERT_EQ(m.type(), CV_8UC3);
+    EXPECT_EQ(cv::norm(m, frames[k], cv::NORM_INF), 0.0) << "frame " << k;
+  }
+  EXPECT_FALSE(capture.Grab());  // the sequence has ended
 }
 
 TEST(ImageIo, TheExecutableStartsWithoutImgcodecsOrVideoio) {
