@@ -1,7 +1,6 @@
 #include "hw/image_io.h"
 
 #include <dlfcn.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>

@@ -54,6 +54,12 @@ inline std::string ReadText(const std::string& path) {
   return ss.str();
 }
 
+// `softik study paper` options for a study small enough for a few seconds
+// (and ASan) that still runs every step; no seed, no output directory.
+inline const std::string kSmallStudy =
+    "--quick --repeats 2 --from 12 --to 13 --lrs 0.01,0.1 --epochs 80 --waypoints 11 "
+    "--grid-repeats 1 --no-pointer";
+
 struct RunResult {
   int status = -1;
   std::string out;

@@ -25,6 +25,18 @@ Pairs PaperTrain(const Pairs& grid) {
 }
 Pairs PaperTest(const Pairs& grid) { return Subset(grid, MakeSplit(grid, SplitKind::kPaper).test); }
 
+// The training rows as TrainBpInverse standardises them.
+StandardisedData StandardisedTrain(const Pairs& train) {
+  const Standardisation in = Standardisation::Of(train.tips_mm);
+  const Standardisation out = Standardisation::Of(train.pressures_kpa);
+  StandardisedData d;
+  for (std::size_t n = 0; n < train.size(); ++n) {
+    d.inputs.push_back(in.Apply(train.tips_mm[n]));
+    d.targets.push_back(out.Apply(train.pressures_kpa[n]));
+  }
+  return d;
+}
+
 StandardisedData SmallData(int rows, unsigned seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
@@ -261,16 +273,9 @@ TEST(Training, RestartsKeepTheBest) {
   for (int r = 0; r < 4; ++r) {
     TrainerOptions one = o;
     one.restarts = 1;
-    StandardisedData dummy;  // the single runs, reproduced from their starts
+    // The single runs, reproduced from their starts.
     auto params = InitialParameters(o, r);
-    const auto trainer = MakeTrainer(one);
-    const Standardisation in = Standardisation::Of(train.tips_mm);
-    const Standardisation out = Standardisation::Of(train.pressures_kpa);
-    for (std::size_t n = 0; n < train.size(); ++n) {
-      dummy.inputs.push_back(in.Apply(train.tips_mm[n]));
-      dummy.targets.push_back(out.Apply(train.pressures_kpa[n]));
-    }
-    const TrainingRun run = trainer->Minimise(dummy, &params);
+    const TrainingRun run = MakeTrainer(one)->Minimise(StandardisedTrain(train), &params);
     EXPECT_GE(run.final_mse, best.final_mse) << "restart " << r;
     if (r == best.best_restart) {
       EXPECT_EQ(run.final_mse, best.final_mse);
@@ -375,17 +380,6 @@ TEST(TrainBp, ForwardModelLearnsTheTipOffTheGrid) {
 
 namespace softik {
 namespace {
-
-StandardisedData StandardisedTrain(const Pairs& train) {
-  const Standardisation in = Standardisation::Of(train.tips_mm);
-  const Standardisation out = Standardisation::Of(train.pressures_kpa);
-  StandardisedData d;
-  for (std::size_t n = 0; n < train.size(); ++n) {
-    d.inputs.push_back(in.Apply(train.tips_mm[n]));
-    d.targets.push_back(out.Apply(train.pressures_kpa[n]));
-  }
-  return d;
-}
 
 // With an input decay, LM still stops on (and reports) the data MSE, and
 // ends with smaller input weights than without, from the same start.

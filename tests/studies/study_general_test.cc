@@ -34,9 +34,7 @@ using softik::testing::RunSoftik;
 using softik::testing::ScratchDir;
 using softik::testing::WriteText;
 
-const char* kSmall =
-    "--quick --repeats 2 --from 12 --to 13 --lrs 0.01,0.1 --epochs 80 --waypoints 11 "
-    "--grid-repeats 1 --no-pointer";
+const std::string kSmall = softik::testing::kSmallStudy;
 
 std::string Adapter() { return std::string(SOFTIK_SOURCE_DIR) + "/hw/examples/rig_adapter.py"; }
 

@@ -28,10 +28,7 @@ using softik::testing::ReadText;
 using softik::testing::RunSoftik;
 using softik::testing::ScratchDir;
 
-// Small enough for a few seconds (and ASan), large enough to exercise every step.
-const char* kSmall =
-    "--quick --repeats 2 --from 12 --to 13 --lrs 0.01,0.1 --epochs 80 --waypoints 11 "
-    "--grid-repeats 1 --seed 5 --no-pointer";
+const std::string kSmall = softik::testing::kSmallStudy + " --seed 5";
 
 // Every regular file under `dir`, relative path -> contents.
 std::map<std::string, std::string> Tree(const fs::path& dir) {
