@@ -61,3 +61,6 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/softikConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/softikConfig.cmake ${PROJECT_BINARY_DIR}/softikConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/softik)
+
+# The Debian package (scripts/package).
+include(SoftikPackaging)

@@ -304,6 +304,29 @@ def memory_section(path):
     return lines
 
 
+def first_report_section(path):
+    if not os.path.exists(path):
+        return ["`bench/first-report` has not run (first_report.json missing)."]
+    r = load(path)
+    share = 100.0 * r["build_s"] / r["total_s"] if r["total_s"] else 0.0
+    verdict_text = "met" if r["total_s"] <= r["target_s"] else "NOT met"
+    return [
+        "From a clean clone to `out/paper/report.html` with `scripts/study-paper`'s two steps "
+        "(build only the executable and its image plugin, then the default study), packages "
+        "installed, ccache off; measured by `bench/first-report` at softik "
+        f"{r['revision']} on {r['cores']} cores.",
+        "",
+        "| figure | value |",
+        "|---|---|",
+        f"| time to the first report | {r['total_s']:.0f} s (target <= {r['target_s']} s: "
+        f"{verdict_text}) |",
+        f"| of which the build ({r['build_steps']} build steps) | {r['build_s']:.0f} s "
+        f"({share:.0f} %) |",
+        f"| of which `softik study paper` | {r['study_s']:.0f} s |",
+        f"| load average before, after | {r['load_before']}; {r['load_after']} |",
+    ]
+
+
 def main():
     results = sys.argv[1]
     machine = load(os.path.join(results, "machine.json"))
@@ -352,6 +375,10 @@ def main():
         out.extend(peer_section(load(peers_path)))
     else:
         out.append("The peer comparison did not run (peers.json missing).")
+    out.append("")
+    out.append("## Time to the first report")
+    out.append("")
+    out.extend(first_report_section(os.path.join(results, "first_report.json")))
     out.append("")
     out.append("## Memory")
     out.append("")
