@@ -19,8 +19,12 @@ CXX := avr-g++
 OBJCOPY := avr-objcopy
 SIZE := avr-size
 
+# Serial buffers: 256 bytes received (the core's default is 64), so a host
+# may send up to 255 bytes of requests ahead of their replies (hw/PROTOCOL.md);
+# 128 bytes to send, so a reply rarely waits. Both the core and the sketch
+# must see the same sizes.
 MCU_FLAGS := -mmcu=atmega2560 -DF_CPU=16000000L -DARDUINO=10807 -DARDUINO_AVR_MEGA2560 \
-             -DARDUINO_ARCH_AVR
+             -DARDUINO_ARCH_AVR -DSERIAL_RX_BUFFER_SIZE=256 -DSERIAL_TX_BUFFER_SIZE=128
 COMMON := -Os -g -ffunction-sections -fdata-sections -MMD $(MCU_FLAGS) -I$(CORE_DIR) -I$(VARIANT_DIR)
 CORE_CFLAGS := $(COMMON) -std=gnu11 -w
 # Debian's avr-libc lacks DECIMAL_DIG, which WString.cpp of arduino-core-avr
@@ -37,24 +41,32 @@ CORE_S := $(wildcard $(CORE_DIR)/*.S)
 CORE_OBJ := $(patsubst $(CORE_DIR)/%,$(BUILD)/core/%.o,$(CORE_C) $(CORE_CPP) $(CORE_S))
 OUR_OBJ := $(BUILD)/$(SKETCH).ino.o $(BUILD)/controller.cpp.o
 
+# Every object depends on the flags it was built with: a change of flags (the
+# serial buffer sizes above, say) rebuilds everything, core included.
+FLAGS_STAMP := $(BUILD)/flags.txt
+FLAGS_NOW := $(CC) $(CXX) $(CORE_CFLAGS) $(CORE_CXXFLAGS) $(OUR_CXXFLAGS) $(LDFLAGS)
+$(shell mkdir -p $(BUILD) && if [ "$$(cat $(FLAGS_STAMP) 2>/dev/null)" != "$(FLAGS_NOW)" ]; then \
+  echo "$(FLAGS_NOW)" > $(FLAGS_STAMP); fi)
+
 all: $(BUILD)/$(SKETCH).hex
 	$(SIZE) --mcu=atmega2560 -C $(BUILD)/$(SKETCH).elf 2>/dev/null || $(SIZE) $(BUILD)/$(SKETCH).elf
 
-$(BUILD)/core/%.c.o: $(CORE_DIR)/%.c
+$(BUILD)/core/%.c.o: $(CORE_DIR)/%.c $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CORE_CFLAGS) -c $< -o $@
-$(BUILD)/core/%.cpp.o: $(CORE_DIR)/%.cpp
+$(BUILD)/core/%.cpp.o: $(CORE_DIR)/%.cpp $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CXX) $(CORE_CXXFLAGS) -c $< -o $@
-$(BUILD)/core/%.S.o: $(CORE_DIR)/%.S
+$(BUILD)/core/%.S.o: $(CORE_DIR)/%.S $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CORE_CFLAGS) -x assembler-with-cpp -c $< -o $@
 
 # The sketch is C++ with Arduino.h already included (no generated prototypes needed).
-$(BUILD)/$(SKETCH).ino.o: $(SKETCH)/$(SKETCH).ino $(SKETCH)/controller.h
+$(BUILD)/$(SKETCH).ino.o: $(SKETCH)/$(SKETCH).ino $(SKETCH)/controller.h $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CXX) $(OUR_CXXFLAGS) -I$(SKETCH) -x c++ -c $< -o $@
-$(BUILD)/controller.cpp.o: $(SKETCH)/controller.cpp $(SKETCH)/controller.h $(SKETCH)/crc16.h
+$(BUILD)/controller.cpp.o: $(SKETCH)/controller.cpp $(SKETCH)/controller.h $(SKETCH)/crc16.h \
+                           $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CXX) $(OUR_CXXFLAGS) -I$(SKETCH) -c $< -o $@
 
@@ -62,7 +74,7 @@ $(BUILD)/core.a: $(CORE_OBJ)
 	rm -f $@
 	avr-gcc-ar rcs $@ $^ 2>/dev/null || avr-ar rcs $@ $^
 
-$(BUILD)/$(SKETCH).elf: $(OUR_OBJ) $(BUILD)/core.a
+$(BUILD)/$(SKETCH).elf: $(OUR_OBJ) $(BUILD)/core.a $(FLAGS_STAMP)
 	$(CC) $(LDFLAGS) -o $@ $(OUR_OBJ) $(BUILD)/core.a -lm
 
 $(BUILD)/$(SKETCH).hex: $(BUILD)/$(SKETCH).elf

@@ -100,6 +100,7 @@ void Controller::Begin(uint32_t now_ms) {
   last_rx_ms_ = now_ms;
   line_len_ = 0;
   overflow_ = false;
+  bad_byte_ = false;
   VentAll();
   state_ = kVented;
 }
@@ -107,7 +108,7 @@ void Controller::Begin(uint32_t now_ms) {
 void Controller::OnByte(char c, uint32_t now_ms) {
   if (c == '\r') return;
   if (c == '\n') {
-    if (overflow_) {
+    if (overflow_ || bad_byte_) {
       ++lines_rejected_;
       SendErr(0, kErrSyntax);
     } else if (line_len_ > 0) {
@@ -116,6 +117,13 @@ void Controller::OnByte(char c, uint32_t now_ms) {
     }
     line_len_ = 0;
     overflow_ = false;
+    bad_byte_ = false;
+    return;
+  }
+  // Lines are printable ASCII: a NUL or any other control or 8-bit byte
+  // makes the whole line a SYNTAX error (and is never stored).
+  if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) {
+    bad_byte_ = true;
     return;
   }
   if (line_len_ >= kMaxLineLength) {
@@ -134,18 +142,25 @@ void Controller::Tick(uint32_t now_ms) {
     Append("0 EVT WATCHDOG");
     SendBody();
   }
-  if (state_ == kFault) return;
+  CheckSensors();
+}
+
+bool Controller::CheckSensors() {
+  if (state_ == kFault) return true;
   for (int i = 0; i < kChambers; ++i) {
-    if (hal_->ReadSensor(i) > config_.trip_milli_kpa) {
+    const int32_t m = hal_->ReadSensor(i);
+    const bool broken = m < config_.sensor_min_milli_kpa || m > config_.sensor_max_milli_kpa;
+    if (broken || m > config_.trip_milli_kpa) {
       VentAll();
       state_ = kFault;
       body_len_ = 0;
-      Append("0 EVT OVERPRESSURE ");
+      Append(broken ? "0 EVT SENSOR " : "0 EVT OVERPRESSURE ");
       AppendUnsigned(static_cast<uint32_t>(i + 1));
       SendBody();
-      return;
+      return true;
     }
   }
+  return false;
 }
 
 void Controller::HandleLine(uint32_t now_ms) {
@@ -178,32 +193,32 @@ void Controller::HandleLine(uint32_t now_ms) {
     return;
   }
   line_[star] = '\0';
-  // A valid line: the host is alive.
-  last_rx_ms_ = now_ms;
-  char* words[8];
+  // Words: the first kMaxWords are kept, the rest only counted (OnByte has
+  // already refused every byte outside 0x20..0x7E).
+  const int kMaxWords = 8;
+  char* words[kMaxWords];
   int n = 0;
   char* p = line_;
-  bool bad_char = false;
   while (*p != '\0') {
     while (*p == ' ') *p++ = '\0';
     if (*p == '\0') break;
-    if (n == 8) {
-      bad_char = true;
-      break;
-    }
-    words[n++] = p;
-    while (*p != '\0' && *p != ' ') {
-      if (*p < 0x21 || *p > 0x7e) bad_char = true;
-      ++p;
-    }
+    if (n < kMaxWords) words[n] = p;
+    ++n;
+    while (*p != '\0' && *p != ' ') ++p;
   }
   uint16_t seq = 0;
-  if (bad_char || n < 2 || !ParseSeq(words[0], &seq)) {
+  if (n < 2 || !ParseSeq(words[0], &seq)) {
     ++lines_rejected_;
     SendErr(0, kErrSyntax);
     return;
   }
+  // A valid line: the host is alive. Only here does a line feed the watchdog.
+  last_rx_ms_ = now_ms;
   ++lines_ok_;
+  if (n > kMaxWords) {
+    SendErr(seq, kErrArgument);
+    return;
+  }
   HandleCommand(seq, words + 1, n - 1);
 }
 
@@ -262,7 +277,9 @@ void Controller::HandleCommand(uint16_t seq, char** words, int n) {
         return;
       }
     }
-    if (state_ == kFault) {
+    // The sensors are checked once more right before a SET is applied, so a
+    // fault is latched even when VENT and SET arrive between two Ticks.
+    if (CheckSensors()) {
       SendErr(seq, kErrFault);
       return;
     }

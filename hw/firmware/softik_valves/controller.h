@@ -10,7 +10,8 @@
 // [min, max] is refused with ERR LIMIT and changes nothing; the valves are
 // written only through one function that clamps to the limits again; every
 // chamber is vented when no valid line has arrived for watchdog_ms while
-// pressurised, and when a sensor reads above trip (a fault latched until VENT).
+// pressurised, and when a sensor reads above trip or outside its range (a
+// fault latched until VENT).
 #pragma once
 
 #include <stddef.h>
@@ -30,7 +31,7 @@ enum ErrorCode {
   kErrLimit = 4,        // a set-point outside the firmware's limits: nothing changed
   kErrArgument = 5,     // wrong number of arguments or not a number
   kErrUnsupported = 6,  // a command this device does not implement (TIP on the bench)
-  kErrFault = 7,        // overpressure fault latched: VENT clears it
+  kErrFault = 7,        // an overpressure or sensor fault latched: VENT clears it
 };
 const char* ErrorName(int code);
 
@@ -38,6 +39,12 @@ struct Config {
   int32_t min_milli_kpa = 0;         // hard limits, milli-kPa gauge
   int32_t max_milli_kpa = 200000;
   int32_t trip_milli_kpa = 230000;   // any sensor above this: vent, latch a fault
+  // A reading outside [sensor_min, sensor_max] is no pressure but a broken
+  // sensor or wire (a 1-5 V sensor below 0.5 V, or at the ADC's rail): vent,
+  // send EVT SENSOR, latch a fault. The defaults are 0.5 V and 4.95 V of a
+  // 1-5 V = 0-1 MPa sensor.
+  int32_t sensor_min_milli_kpa = -125000;
+  int32_t sensor_max_milli_kpa = 987500;
   uint32_t watchdog_ms = 250;        // host silence that vents every chamber
   const char* name = "softik-valves";
   const char* version = "1.0.0";
@@ -62,7 +69,7 @@ enum State {
   kVented = 0,    // all chambers at 0 (start, VENT)
   kActive = 1,    // holding set-points
   kWatchdog = 2,  // vented by the watchdog; the next SET re-arms
-  kFault = 3,     // vented by an overpressure trip; VENT clears
+  kFault = 3,     // vented by an overpressure trip or a sensor fault; VENT clears
 };
 const char* StateName(State state);
 
@@ -74,7 +81,8 @@ class Controller {
   void Begin(uint32_t now_ms);
   // Feeds one received byte; a complete line is handled at its '\n'.
   void OnByte(char c, uint32_t now_ms);
-  // Runs the watchdog and the overpressure check; call often (every few ms).
+  // Runs the watchdog, the overpressure and the sensor checks; call often
+  // (every few ms).
   void Tick(uint32_t now_ms);
 
   State state() const { return state_; }
@@ -85,6 +93,9 @@ class Controller {
 
  private:
   void HandleLine(uint32_t now_ms);
+  // Vents and latches a fault (sending its event) if a sensor reads above
+  // the trip level or outside its range; true if a fault is latched.
+  bool CheckSensors();
   void HandleCommand(uint16_t seq, char** words, int n);
   // The only writer of the valves: clamps to the limits once more.
   void ApplySetpoints(const int32_t* milli_kpa);
@@ -103,7 +114,8 @@ class Controller {
   uint32_t last_rx_ms_ = 0;
   char line_[kMaxLineLength + 1];
   int line_len_ = 0;
-  bool overflow_ = false;
+  bool overflow_ = false;  // the line grew past kMaxLineLength
+  bool bad_byte_ = false;  // the line holds a byte outside 0x20..0x7E
   char body_[kMaxLineLength + 8];
   int body_len_ = 0;
   uint32_t lines_ok_ = 0;

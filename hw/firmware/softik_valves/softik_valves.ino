@@ -5,10 +5,29 @@
 // hard limit and the 250 ms host watchdog live in controller.cpp, which the
 // host's tests also run. The AVR watchdog resets the board (valves vented)
 // if this loop ever hangs.
+//
+// The loop never waits: the ADC converts in the background (one conversion
+// started or collected per pass) and the serial port is read every pass, so
+// a pass takes tens of microseconds and the receive buffer (256 bytes, set in
+// the Makefile) holds whatever a host sends ahead of the replies.
 #include <Arduino.h>
 #include <avr/wdt.h>
 
 #include "controller.h"
+
+// Runs in the C runtime's start-up (.init3), before the data and bss set-up,
+// the constructors and the Arduino core's init(): the valve pins become
+// outputs driven low within microseconds of a reset, and a watchdog reset's
+// short timeout is cleared. From the reset itself to here (and through the
+// bootloader) the pins are inputs; pull-downs on the valve drivers' inputs
+// hold the valves at 0 V then (hw/README_real_rig.md, Wiring).
+void ValvePinsLowAtReset() __attribute__((naked, used, section(".init3")));
+void ValvePinsLowAtReset() {
+  PORTB &= static_cast<uint8_t>(~(_BV(PB5) | _BV(PB6) | _BV(PB7)));
+  DDRB |= _BV(PB5) | _BV(PB6) | _BV(PB7);
+  MCUSR = 0;
+  wdt_disable();
+}
 
 namespace {
 
@@ -18,8 +37,77 @@ const int32_t kValveFullScaleMilliKpa = 500000;
 const uint16_t kPwmTop = 4095;  // 16 MHz / 4096 = 3.9 kHz, 12-bit
 // ISE80H analog output: 1 V at 0 MPa, 5 V at 1 MPa (datasheet, 1-5 V type).
 const int32_t kSensorFullScaleMilliKpa = 1000000;
-const uint8_t kSensorPins[softik_fw::kChambers] = {A0, A1, A2};
 const int kOversample = 8;
+// A 1-5 V sensor never reads below 1 V: below 0.5 V its wire is broken; at
+// 4.95 V the ADC (5 V reference) is at its rail, beyond the sensor's range.
+const int32_t kSensorFaultLowMillivolts = 500;
+const int32_t kSensorFaultHighMillivolts = 4950;
+
+int32_t MillivoltsToMilliKpa(int32_t millivolts) {
+  return (millivolts - 1000L) * (kSensorFullScaleMilliKpa / 4000L);
+}
+
+// The sensors of A0..A2, sampled in the background: Poll() collects a
+// finished conversion and starts the next one (about 104 us each at the
+// core's ADC clock of 125 kHz), so no pass of the loop waits for the ADC.
+// A chamber's reading is the mean of its last kOversample conversions,
+// renewed every 3 x 8 conversions (about 2.5 ms); when one of them is outside
+// the sensor's range, that one, so a cut or shorted wire is reported as such
+// and never as the pressures in between.
+class Sensors {
+ public:
+  // Fills every reading once (blocking, at start-up), then starts sampling.
+  void Begin() {
+    for (int c = 0; c < softik_fw::kChambers; ++c) {
+      int32_t sum = 0;
+      for (int i = 0; i < kOversample; ++i) sum += analogRead(A0 + c);
+      millivolts_[c] = sum * 5000L / (1023L * kOversample);
+    }
+    channel_ = 0;
+    count_ = 0;
+    sum_ = 0;
+    Start();
+  }
+
+  void Poll() {
+    if (ADCSRA & _BV(ADSC)) return;  // converting
+    const int32_t counts = ADC;
+    sum_ += counts;
+    if (counts < min_) min_ = counts;
+    if (counts > max_) max_ = counts;
+    if (++count_ == kOversample) {
+      int32_t mv = sum_ * 5000L / (1023L * kOversample);
+      const int32_t min_mv = min_ * 5000L / 1023L, max_mv = max_ * 5000L / 1023L;
+      if (min_mv < kSensorFaultLowMillivolts) mv = min_mv;
+      if (max_mv > kSensorFaultHighMillivolts) mv = max_mv;
+      millivolts_[channel_] = mv;
+      count_ = 0;
+      sum_ = 0;
+      min_ = 1023;
+      max_ = 0;
+      channel_ = (channel_ + 1) % softik_fw::kChambers;
+    }
+    Start();
+  }
+
+  int32_t millivolts(int chamber) const { return millivolts_[chamber]; }
+
+ private:
+  void Start() {
+    ADCSRB &= static_cast<uint8_t>(~_BV(MUX5));     // A0..A7
+    ADMUX = _BV(REFS0) | (channel_ & 0x07);          // AVCC reference, as analogRead(DEFAULT)
+    ADCSRA |= _BV(ADSC);
+  }
+
+  int32_t millivolts_[softik_fw::kChambers] = {0, 0, 0};
+  uint8_t channel_ = 0;
+  uint8_t count_ = 0;
+  int32_t sum_ = 0;
+  int32_t min_ = 1023;
+  int32_t max_ = 0;
+};
+
+Sensors sensors;
 
 class MegaHal : public softik_fw::Hal {
  public:
@@ -37,12 +125,9 @@ class MegaHal : public softik_fw::Hal {
     }
   }
 
+  // 1..5 V -> 0..1 MPa.
   int32_t ReadSensor(int chamber) override {
-    int32_t sum = 0;
-    for (int i = 0; i < kOversample; ++i) sum += analogRead(kSensorPins[chamber]);
-    // counts (0..1023 for 0..5 V) -> volts x 1000, then 1..5 V -> 0..1 MPa.
-    const int32_t millivolts = sum * 5000L / (1023L * kOversample);
-    return (millivolts - 1000L) * (kSensorFullScaleMilliKpa / 4000L);
+    return MillivoltsToMilliKpa(sensors.millivolts(chamber));
   }
 
   void SendLine(const char* line) override {
@@ -58,6 +143,8 @@ softik_fw::Config MakeConfig() {
   c.max_milli_kpa = 200000;   // the paper's rig: 200 kPa, enforced here whatever the host says
   c.trip_milli_kpa = 230000;  // a sensor above this vents everything and latches a fault
   c.watchdog_ms = 250;
+  c.sensor_min_milli_kpa = MillivoltsToMilliKpa(kSensorFaultLowMillivolts);
+  c.sensor_max_milli_kpa = MillivoltsToMilliKpa(kSensorFaultHighMillivolts);
   return c;
 }
 softik_fw::Controller controller(MakeConfig(), &hal);
@@ -80,13 +167,18 @@ void setup() {
   wdt_disable();
   SetupPwm();
   analogReference(DEFAULT);
+  sensors.Begin();
   Serial.begin(115200);
   controller.Begin(millis());
   wdt_enable(WDTO_500MS);
 }
 
 void loop() {
-  while (Serial.available() > 0) controller.OnByte(static_cast<char>(Serial.read()), millis());
+  while (Serial.available() > 0) {
+    controller.OnByte(static_cast<char>(Serial.read()), millis());
+    sensors.Poll();
+  }
+  sensors.Poll();
   controller.Tick(millis());
   wdt_reset();
 }

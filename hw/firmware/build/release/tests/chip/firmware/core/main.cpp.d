@@ -1,0 +1,13 @@
+build/release/tests/chip/firmware/core/main.cpp.o: \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/main.cpp \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/Arduino.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/binary.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/WCharacter.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/WString.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/HardwareSerial.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/Stream.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/Print.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/Printable.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/USBAPI.h \
+ /usr/share/arduino/hardware/arduino/avr/cores/arduino/Arduino.h \
+ /usr/share/arduino/hardware/arduino/avr/variants/mega/pins_arduino.h
