@@ -209,7 +209,7 @@ void SimChip::OnPin(avr_irq_t* irq, std::uint32_t value, void* self) {
     if (level == p.level) return;
     const std::uint64_t now = chip->avr_->cycle;
     if (level) {
-      if (p.has_rise && p.last_fall > p.last_rise) {
+      if (p.has_rise && p.last_fall >= p.last_rise) {
         const int i = p.periods++ % PinEdges::kPeriods;
         p.period[i] = now - p.last_rise;
         p.high[i] = p.last_fall - p.last_rise;

@@ -206,6 +206,95 @@ TEST_F(FirmwareTest, OverpressureVentsAndLatchesUntilVent) {
   EXPECT_EQ(Ask("4 SET 10 0 0", 40).kind, protocol::Reply::Kind::kOk);
 }
 
+TEST_F(FirmwareTest, OnlyALineThatParsesFeedsTheWatchdog) {
+  Ask("1 SET 100 0 0", 0);
+  // "*FFFF" has a correct CRC (of nothing) but no words: ERR 2 SYNTAX, and
+  // the host is not thereby alive.
+  for (uint32_t t : {100u, 200u}) {
+    const auto out = Feed(Line(""), t);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].substr(0, 14), "0 ERR 2 SYNTAX");
+    EXPECT_EQ(Feed(Line("0 PING"), t)[0].substr(0, 7), "0 ERR 2");
+    controller_.Tick(t);
+  }
+  controller_.Tick(251);
+  EXPECT_EQ(controller_.state(), softik_fw::kWatchdog);
+  // A readable line with an error (unknown verb) is the host speaking.
+  Ask("2 SET 100 0 0", 300);
+  EXPECT_EQ(Ask("3 FLY", 500).code, protocol::ErrorCode::kUnknown);
+  controller_.Tick(700);
+  EXPECT_EQ(controller_.state(), softik_fw::kActive);
+}
+
+TEST_F(FirmwareTest, MoreThanEightWordsIsAnArgumentErrorWithTheSequenceNumber) {
+  protocol::Reply r = Ask("6 SET 1 2 3 4 5 6 7 8");
+  EXPECT_EQ(r.kind, protocol::Reply::Kind::kErr);
+  EXPECT_EQ(r.seq, 6);
+  EXPECT_EQ(r.code, protocol::ErrorCode::kArgument);
+  r = Ask("7 PING a b c d e f g h i j k l m n o p q r s t u v w x y z");
+  EXPECT_EQ(r.seq, 7);
+  EXPECT_EQ(r.code, protocol::ErrorCode::kArgument);
+  EXPECT_EQ(Valves(), Vec3::Zero());
+}
+
+TEST_F(FirmwareTest, NonPrintableBytesMakeTheWholeLineASyntaxError) {
+  // CRC-correct lines. A NUL used to end the line early: the first one was
+  // applied as "5 SET 10 0 0", what followed the NUL ignored.
+  for (const std::string& body :
+       {std::string("5 SET 10 0 0\0 99", 16), std::string("5 SET 1\0 0 0", 12),
+        std::string("5 SET\t10 0 0"), std::string("5 SET 10 0 0\x7f"),
+        std::string("5 SET 10\x01 0 0"), std::string("5 SET 10 0 0\xff")}) {
+    const auto out = Feed(Line(body), 0);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].substr(0, 14), "0 ERR 2 SYNTAX");
+    EXPECT_EQ(Valves(), Vec3::Zero());
+  }
+  // The next line is read afresh.
+  EXPECT_EQ(Ask("6 SET 1 2 3").kind, protocol::Reply::Kind::kOk);
+}
+
+TEST_F(FirmwareTest, ABrokenSensorVentsSendsEvtSensorAndLatchesUntilVent) {
+  Ask("1 SET 150 150 150", 0);
+  hal_.pressure_kpa[1] = -120.0;  // 0.52 V: implausible, not yet a fault
+  controller_.Tick(5);
+  EXPECT_EQ(controller_.state(), softik_fw::kActive);
+  hal_.pressure_kpa[1] = -250.0;  // 0 V: the wire is cut
+  hal_.sent.clear();
+  controller_.Tick(10);
+  EXPECT_EQ(controller_.state(), softik_fw::kFault);
+  EXPECT_EQ(Valves(), Vec3::Zero());
+  ASSERT_EQ(hal_.sent.size(), 1u);
+  protocol::Reply evt;
+  ASSERT_TRUE(protocol::DecodeReply(hal_.sent[0], &evt, nullptr));
+  EXPECT_EQ(evt.kind, protocol::Reply::Kind::kEvent);
+  EXPECT_EQ(evt.verb, "SENSOR");
+  EXPECT_EQ(evt.args, (std::vector<std::string>{"2"}));
+  EXPECT_EQ(Ask("2 PING", 20).args[0], "fault");
+  EXPECT_EQ(Ask("3 SET 10 0 0", 20).code, protocol::ErrorCode::kFault);
+  // VENT with the wire still cut: a SET before the next Tick is refused too.
+  Ask("4 VENT", 30);
+  hal_.sent.clear();
+  for (char ch : Line("5 SET 10 0 0")) controller_.OnByte(ch, 30);
+  ASSERT_EQ(hal_.sent.size(), 2u);
+  EXPECT_NE(hal_.sent[0].find("0 EVT SENSOR 2"), std::string::npos);
+  EXPECT_NE(hal_.sent[1].find("5 ERR 7 FAULT"), std::string::npos);
+  EXPECT_EQ(Valves(), Vec3::Zero());
+  // Repaired: latched until VENT.
+  hal_.pressure_kpa[1] = 0.0;
+  controller_.Tick(40);
+  EXPECT_EQ(controller_.state(), softik_fw::kFault);
+  Ask("6 VENT", 50);
+  controller_.Tick(51);
+  EXPECT_EQ(Ask("7 SET 10 0 0", 60).kind, protocol::Reply::Kind::kOk);
+  // Above the sensor's range (the ADC's rail) is a sensor fault, not an
+  // overpressure.
+  hal_.pressure_kpa[2] = 1000.0;
+  hal_.sent.clear();
+  controller_.Tick(70);
+  ASSERT_EQ(hal_.sent.size(), 1u);
+  EXPECT_NE(hal_.sent[0].find("0 EVT SENSOR 3"), std::string::npos);
+}
+
 TEST_F(FirmwareTest, AcceptsWhatTheHostEncodesAndTheHostReadsWhatItSends) {
   const auto sp = protocol::SetPoint::Make(Vec3(12.345, 0.001, 199.999), PressureLimits{});
   ASSERT_TRUE(sp);
