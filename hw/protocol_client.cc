@@ -270,16 +270,23 @@ void ProtocolRig::Lose(const std::string& why) {
 
 void ProtocolRig::HandleEvent(const protocol::Reply& event) {
   ++stats_.events;
-  if (event.verb == "WATCHDOG" || event.verb == "OVERPRESSURE") {
+  const std::string chamber = event.args.empty() ? std::string("?") : event.args[0];
+  if (event.verb == "SENSOR") sensor_fault_chamber_ = chamber;
+  if (event.verb == "WATCHDOG" || event.verb == "OVERPRESSURE" || event.verb == "SENSOR") {
     if (pressurised_) {
       vented_behind_back_ = true;
-      vent_reason_ = event.verb == "WATCHDOG"
-                         ? "its watchdog (the host was silent too long)"
-                         : "an overpressure trip in chamber " +
-                               (event.args.empty() ? std::string("?") : event.args[0]);
+      vent_reason_ = event.verb == "WATCHDOG"       ? "its watchdog (the host was silent too long)"
+                     : event.verb == "OVERPRESSURE" ? "an overpressure trip in chamber " + chamber
+                                                    : "a sensor fault in chamber " + chamber;
     }
     pressurised_ = false;
   }
+}
+
+std::string ProtocolRig::SensorFaultMessage() const {
+  return what_ + ": the device reports a sensor fault in chamber " + sensor_fault_chamber_ +
+         " (its reading is outside the sensor's range: a broken or shorted wire, or a dead "
+         "sensor) and keeps every chamber vented until it is repaired";
 }
 
 protocol::Reply ProtocolRig::Transact(const protocol::Request& request) {
@@ -340,6 +347,7 @@ protocol::Reply ProtocolRig::TransactLocked(const protocol::Request& request, in
             throw InputError(what_ + ": the device refused " + name + " (ERR " + code +
                              "): outside its limits " + device_.limits.ToString());
           case protocol::ErrorCode::kFault:
+            if (!sensor_fault_chamber_.empty()) throw RuntimeError(SensorFaultMessage());
             throw RuntimeError(what_ + ": the device refused " + name + " (ERR " + code +
                                "): overpressure fault latched; find the cause, then vent");
           case protocol::ErrorCode::kUnsupported:
@@ -358,12 +366,17 @@ protocol::Reply ProtocolRig::TransactLocked(const protocol::Request& request, in
       } else if (name == "VENT") {
         pressurised_ = false;
         vented_behind_back_ = false;
+        sensor_fault_chamber_.clear();  // VENT clears the latch; a lasting fault is sent again
       } else if (name == "PING" && !reply.args.empty() &&
                  (reply.args[0] == "watchdog" || reply.args[0] == "fault") && pressurised_) {
         vented_behind_back_ = true;
         pressurised_ = false;
         vent_reason_ = reply.args[0] == "watchdog" ? "its watchdog (the host was silent too long)"
-                                                   : "an overpressure fault";
+                                                   : "an overpressure or sensor fault";
+      }
+      // Pressures and tips mean nothing while a sensor is broken.
+      if (!sensor_fault_chamber_.empty() && (name == "SET" || name == "READ" || name == "TIP")) {
+        throw RuntimeError(SensorFaultMessage());
       }
       return reply;
     }

@@ -117,6 +117,8 @@ class ProtocolRig : public Rig {
   protocol::Reply TransactLocked(const protocol::Request& request, int attempts, int timeout_ms);
   [[noreturn]] void Lose(const std::string& why);
   void HandleEvent(const protocol::Reply& event);
+  // The one-line error for a sensor fault the device reported (EVT SENSOR).
+  std::string SensorFaultMessage() const;
   void HeartbeatLoop();
   std::vector<double> Numbers(const protocol::Reply& reply, std::size_t count);
 
@@ -135,6 +137,7 @@ class ProtocolRig : public Rig {
   bool pressurised_ = false;
   bool vented_behind_back_ = false;
   std::string vent_reason_;
+  std::string sensor_fault_chamber_;  // from EVT SENSOR until the next VENT; empty: none
   ProtocolStats stats_;
 
   std::condition_variable stop_cv_;

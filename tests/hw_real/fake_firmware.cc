@@ -26,6 +26,7 @@ void PlantHal::Advance(double now_ms) {
 }
 
 int32_t PlantHal::ReadSensor(int chamber) {
+  if (broken[chamber]) return -250000;  // 0 V on a 1-5 V = 0-1 MPa sensor
   return static_cast<int32_t>(std::lround((pressure_kpa[chamber] + sensor_offset_kpa) * 1000.0));
 }
 

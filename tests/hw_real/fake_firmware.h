@@ -34,6 +34,7 @@ class PlantHal : public softik_fw::Hal {
   int32_t max_valve_milli_kpa_seen = 0;
   double pressure_kpa[3] = {0, 0, 0};
   double sensor_offset_kpa = 0.0;  // added to every reading (overpressure tests)
+  bool broken[3] = {false, false, false};  // the sensor's wire is cut: it reads 0 V
 
  private:
   double tau_ms_;
@@ -78,6 +79,11 @@ class FirmwareOnPty {
   }
   // Closes the master side: the cable is pulled.
   void Disconnect();
+  // Cuts (or mends) the wire of chamber `c`'s sensor (0..2).
+  void BreakSensor(int c, bool broken = true) {
+    std::lock_guard lock(mutex_);
+    hal_.broken[c] = broken;
+  }
 
   // Every complete line received, as received.
   std::vector<std::string> ReceivedLines();

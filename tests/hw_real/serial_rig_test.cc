@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "core/error.h"
@@ -246,6 +247,41 @@ TEST(SerialRig, HeartbeatHoldsThePressuresWhileTheHostIsBusy) {
   EXPECT_EQ(fw.valves_kpa(), Vec3(100, 0, 50));
   EXPECT_GE(rig.stats().heartbeats, 3u);
   EXPECT_EQ(rig.MeasureTip(), Vec3(1, 2, 210));
+}
+
+// The firmware's EVT SENSOR (a cut sensor wire) becomes one clear error on
+// every command that pressurises or measures, until VENT finds it repaired.
+TEST(SerialRig, ABrokenSensorIsReportedAsOneClearError) {
+  FirmwareOnPty fw(RelaxedFirmware());
+  SerialRig rig(fw.port(), TestOptions(), std::make_unique<FixedTip>());
+  rig.SetPressures(Vec3(60, 60, 60));
+  fw.BreakSensor(1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(fw.state(), softik_fw::kFault);
+  EXPECT_EQ(fw.valves_kpa(), Vec3::Zero());
+  auto expect_sensor_error = [](const std::function<void()>& f) {
+    try {
+      f();
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.exit_status(), 1);
+      const std::string what = e.what();
+      EXPECT_NE(what.find("sensor fault in chamber 2"), std::string::npos) << what;
+      EXPECT_NE(what.find("broken or shorted wire"), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  };
+  expect_sensor_error([&] { rig.ReadPressures(); });
+  expect_sensor_error([&] { rig.SetPressures(Vec3(10, 10, 10)); });
+  // VENT clears the latch; the fault is found again at once.
+  rig.Vent();
+  expect_sensor_error([&] { rig.SetPressures(Vec3(10, 10, 10)); });
+  EXPECT_LE(fw.max_valve_kpa_seen(), 60.0);
+  // Repaired.
+  fw.BreakSensor(1, false);
+  rig.Vent();
+  rig.SetPressures(Vec3(10, 10, 10));
+  EXPECT_EQ(fw.valves_kpa(), Vec3(10, 10, 10));
 }
 
 TEST(SerialRig, DestructorVents) {
