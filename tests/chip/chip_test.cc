@@ -321,80 +321,91 @@ TEST_F(ChipTest, ReadReportsTheSensorVoltagesAsKpa) {
   EXPECT_NEAR(m[2], 200.0, 2.5);
 }
 
-class ChipTrip : public ChipTest, public ::testing::WithParamInterface<int> {};
-
-TEST_P(ChipTrip, OverpressureOnThisChamberVentsAndLatchesUntilVent) {
-  const int c = GetParam();
-  Ask("1 SET 150 150 150");
-  chip_.SetSensorVolts(c, SensorVolts(225));  // below the 230 kPa trip
-  chip_.RunFor(10.0);
-  EXPECT_TRUE(events_.empty() && chip_.TakeLines().empty());
-  EXPECT_EQ(Ask("2 PING").args[0], "active");
-  chip_.SetSensorVolts(c, SensorVolts(236));
-  const double t0 = chip_.now_ms();
-  double at = 0;
-  EXPECT_EQ(NextEvent(20.0, &at), "0 EVT OVERPRESSURE " + std::to_string(c + 1));
-  EXPECT_LT(at - t0, 6.0);  // a reading is the mean of the last 8 conversions, renewed every 2.5 ms
-  SettlePwm();
-  ExpectDuties(0, 0, 0, "after the trip");
-  // Latched: the pressure falls, the fault stays; SET is refused.
-  chip_.SetSensorVolts(c, SensorVolts(0));
-  chip_.RunFor(20.0);
-  EXPECT_EQ(State(), "fault");
-  EXPECT_EQ(Ask("3 SET 10 10 10").code, protocol::ErrorCode::kFault);
-  SettlePwm();
-  ExpectDuties(0, 0, 0, "after a refused SET");
-  EXPECT_EQ(Ask("4 VENT").verb, "VENT");
-  EXPECT_EQ(State(), "vented");
-  EXPECT_EQ(Ask("5 SET 10 10 10").kind, protocol::Reply::Kind::kOk);
-  SettlePwm();
-  ExpectDuties(10, 10, 10, "after VENT and SET");
+TEST_F(ChipTest, OverpressureOnEachChamberVentsAndLatchesUntilVent) {
+  for (int c = 0; c < 3; ++c) {
+    SCOPED_TRACE("chamber " + std::to_string(c + 1));
+    Ask("1 SET 150 150 150");
+    chip_.SetSensorVolts(c, SensorVolts(225));  // below the 230 kPa trip
+    chip_.RunFor(10.0);
+    EXPECT_TRUE(events_.empty() && chip_.TakeLines().empty());
+    EXPECT_EQ(Ask("2 PING").args[0], "active");
+    chip_.SetSensorVolts(c, SensorVolts(236));
+    const double t0 = chip_.now_ms();
+    double at = 0;
+    EXPECT_EQ(NextEvent(20.0, &at), "0 EVT OVERPRESSURE " + std::to_string(c + 1));
+    // A reading is the mean of the last 8 conversions, renewed every 2.5 ms.
+    EXPECT_LT(at - t0, 6.0);
+    SettlePwm();
+    ExpectDuties(0, 0, 0, "after the trip");
+    // Latched: the pressure falls, the fault stays; SET is refused.
+    chip_.SetSensorVolts(c, SensorVolts(0));
+    chip_.RunFor(20.0);
+    EXPECT_EQ(State(), "fault");
+    EXPECT_EQ(Ask("3 SET 10 10 10").code, protocol::ErrorCode::kFault);
+    SettlePwm();
+    ExpectDuties(0, 0, 0, "after a refused SET");
+    EXPECT_EQ(Ask("4 VENT").verb, "VENT");
+    EXPECT_EQ(State(), "vented");
+    EXPECT_EQ(Ask("5 SET 10 10 10").kind, protocol::Reply::Kind::kOk);
+    SettlePwm();
+    ExpectDuties(10, 10, 10, "after VENT and SET");
+    Ask("6 VENT");
+  }
 }
 
-TEST_P(ChipTrip, ABrokenSensorWireVentsAndLatchesUntilVent) {
-  const int c = GetParam();
-  Ask("1 SET 100 100 100");
-  chip_.SetSensorVolts(c, 0.6);  // implausible but not yet a fault
-  chip_.RunFor(10.0);
-  EXPECT_TRUE(events_.empty() && chip_.TakeLines().empty());
-  chip_.SetSensorVolts(c, 0.0);  // the wire is cut
-  const double t0 = chip_.now_ms();
-  double at = 0;
-  EXPECT_EQ(NextEvent(20.0, &at), "0 EVT SENSOR " + std::to_string(c + 1));
-  EXPECT_LT(at - t0, 6.0);
-  SettlePwm();
-  ExpectDuties(0, 0, 0, "after the sensor fault");
-  EXPECT_EQ(State(), "fault");
-  EXPECT_EQ(Ask("2 SET 10 10 10").code, protocol::ErrorCode::kFault);
-  // VENT with the wire still cut: the fault is found again at once, and a
-  // SET right behind the VENT is refused.
-  chip_.Send(Framed("3 VENT") + Framed("4 SET 10 10 10"));
-  const auto lines = chip_.RunUntilLines(3, 20.0);
-  ASSERT_EQ(lines.size(), 3u);
-  EXPECT_EQ(Body(lines[0]), "3 OK VENT");
-  EXPECT_EQ(Body(lines[1]), "0 EVT SENSOR " + std::to_string(c + 1));
-  EXPECT_EQ(Body(lines[2]), "4 ERR 7 FAULT");
-  ExpectDuties(0, 0, 0, "VENT and SET with a cut wire");
-  // Repaired: VENT clears it.
-  chip_.SetSensorVolts(c, SensorVolts(0));
-  chip_.RunFor(5.0);
-  EXPECT_EQ(State(), "fault");
-  Ask("5 VENT");
-  EXPECT_EQ(Ask("6 SET 10 10 10").kind, protocol::Reply::Kind::kOk);
-  EXPECT_TRUE(events_.empty());
+TEST_F(ChipTest, ACutSensorWireOnEachChamberVentsAndLatchesUntilVent) {
+  for (int c = 0; c < 3; ++c) {
+    SCOPED_TRACE("chamber " + std::to_string(c + 1));
+    const std::string event = "0 EVT SENSOR " + std::to_string(c + 1);
+    Ask("1 SET 100 100 100");
+    chip_.SetSensorVolts(c, 0.6);  // implausible but not yet a fault
+    chip_.RunFor(10.0);
+    EXPECT_TRUE(events_.empty() && chip_.TakeLines().empty());
+    chip_.SetSensorVolts(c, 0.0);  // the wire is cut
+    const double t0 = chip_.now_ms();
+    double at = 0;
+    EXPECT_EQ(NextEvent(20.0, &at), event);
+    EXPECT_LT(at - t0, 6.0);
+    SettlePwm();
+    ExpectDuties(0, 0, 0, "after the sensor fault");
+    EXPECT_EQ(State(), "fault");
+    EXPECT_EQ(Ask("2 SET 10 10 10").code, protocol::ErrorCode::kFault);
+    // VENT with the wire still cut: the fault is found again at once, and a
+    // SET right behind the VENT is refused.
+    chip_.Send(Framed("3 VENT") + Framed("4 SET 10 10 10"));
+    const auto lines = chip_.RunUntilLines(3, 20.0);
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_EQ(Body(lines[0]), "3 OK VENT");
+    EXPECT_EQ(Body(lines[1]), event);
+    EXPECT_EQ(Body(lines[2]), "4 ERR 7 FAULT");
+    SettlePwm();
+    ExpectDuties(0, 0, 0, "VENT and SET with a cut wire");
+    // Repaired: VENT clears it.
+    chip_.SetSensorVolts(c, SensorVolts(0));
+    chip_.RunFor(5.0);
+    EXPECT_EQ(State(), "fault");
+    Ask("5 VENT");
+    EXPECT_EQ(Ask("6 SET 10 10 10").kind, protocol::Reply::Kind::kOk);
+    EXPECT_TRUE(events_.empty());
+    Ask("7 VENT");
+  }
 }
 
-TEST_P(ChipTrip, ASensorAboveItsRangeIsAFaultNotAPressure) {
-  const int c = GetParam();
-  chip_.SetSensorVolts(c, 4.99);  // above the sensor's 5 V at 1 MPa, the ADC's rail
-  EXPECT_EQ(NextEvent(20.0), "0 EVT SENSOR " + std::to_string(c + 1));
-  EXPECT_EQ(State(), "fault");
+TEST_F(ChipTest, ASensorAboveItsRangeIsAFaultNotAnOverpressure) {
+  for (int c = 0; c < 3; ++c) {
+    SCOPED_TRACE("chamber " + std::to_string(c + 1));
+    // Above the sensor's 5 V at 1 MPa: the ADC's rail. On the way up the mean
+    // of 8 conversions passes through the trip band; the fault is still a
+    // sensor fault.
+    chip_.SetSensorVolts(c, 4.99);
+    EXPECT_EQ(NextEvent(20.0), "0 EVT SENSOR " + std::to_string(c + 1));
+    EXPECT_EQ(State(), "fault");
+    chip_.SetSensorVolts(c, SensorVolts(0));
+    chip_.RunFor(5.0);
+    Ask("1 VENT");
+    EXPECT_EQ(State(), "vented");
+  }
 }
-
-INSTANTIATE_TEST_SUITE_P(EachChamber, ChipTrip, ::testing::Values(0, 1, 2),
-                         [](const ::testing::TestParamInfo<int>& i) {
-                           return "Chamber" + std::to_string(i.param + 1);
-                         });
 
 TEST_F(ChipTest, RequestsSentBackToBackAreAllAnswered) {
   // As many requests as fit in 255 bytes, sent without waiting for replies:

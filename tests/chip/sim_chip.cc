@@ -208,6 +208,12 @@ void SimChip::OnPin(avr_irq_t* irq, std::uint32_t value, void* self) {
     const bool level = value != 0;
     if (level == p.level) return;
     const std::uint64_t now = chip->avr_->cycle;
+    if (p.last_edge == 0 || now - p.last_edge > 2 * 4096) {
+      // It starts toggling after a steady stretch: a new run of periods.
+      p.level_before = p.level;
+      p.periods = 0;
+      p.has_rise = false;
+    }
     if (level) {
       if (p.has_rise && p.last_fall >= p.last_rise) {
         const int i = p.periods++ % PinEdges::kPeriods;
@@ -243,9 +249,9 @@ bool SimChip::PinLevel(int c) const {
 double SimChip::Duty(int c) const {
   const PinEdges& p = pins_[c];
   // 12-bit fast PWM at 16 MHz: a period is 4096 cycles.
-  if (p.last_edge == 0 || p.periods == 0 || avr_->cycle - p.last_edge > 2 * 4096) {
-    return PinLevel(c) ? 1.0 : 0.0;
-  }
+  if (p.last_edge == 0 || avr_->cycle - p.last_edge > 2 * 4096) return PinLevel(c) ? 1.0 : 0.0;
+  // Toggling, but no full period yet: the level it held before.
+  if (p.periods == 0) return p.level_before ? 1.0 : 0.0;
   std::uint64_t period = 0, high = 0;
   for (int i = 0; i < std::min(p.periods, PinEdges::kPeriods); ++i) {
     period += p.period[i];

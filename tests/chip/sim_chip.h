@@ -82,7 +82,8 @@ class SimChip {
 
   // The duty (0..1) of chamber `c`'s PWM pin over its last 8 full periods
   // (fewer if it has not toggled that often), or the steady level when it
-  // has not toggled for two periods.
+  // has not toggled for two periods (and, until it has toggled for a full
+  // period, the steady level before).
   double Duty(int c) const;
   // The pin's direction and level now.
   bool PinIsOutput(int c) const;
@@ -123,7 +124,8 @@ class SimChip {
     bool level = false;
     std::uint64_t last_rise = 0, last_fall = 0, last_edge = 0;
     std::uint64_t period[kPeriods] = {}, high[kPeriods] = {};
-    int periods = 0;  // measured so far, at most kPeriods kept
+    int periods = 0;  // measured since it began toggling, at most kPeriods kept
+    bool level_before = false;  // the steady level before it began toggling
     bool has_rise = false;
   };
   PinEdges pins_[kChambers];
