@@ -18,6 +18,11 @@
 
 #include "crc16.h"
 
+// simavr keeps a few blocks to the end of the process (its ELF symbol
+// table among them): not this test's leaks.
+extern "C" const char* __lsan_default_suppressions();
+extern "C" const char* __lsan_default_suppressions() { return "leak:libsimavr\n"; }
+
 namespace softik::testing {
 namespace {
 
@@ -48,6 +53,9 @@ SimChip::SimChip(const std::string& elf_path) {
   if (avr_ == nullptr) throw std::runtime_error("simavr has no atmega2560");
   avr_init(avr_);
   avr_load_firmware(avr_, &fw);
+  // avr_load_firmware copied the flash and EEPROM images.
+  std::free(fw.flash);
+  std::free(fw.eeprom);
   avr_->frequency = kFrequency;
   avr_->vcc = avr_->avcc = avr_->aref = 5000;
   // Neither console echo nor sleeping while the firmware polls the UART.
