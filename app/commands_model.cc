@@ -42,11 +42,7 @@ std::string KindList() {
 }
 
 void RunTrain(const TrainArgs& args) {
-  const auto it = TrainKinds().find(args.model);
-  if (it == TrainKinds().end()) {
-    throw InputError("--model: unknown kind '" + args.model + "' (expected " + KindList() + ")");
-  }
-  const TrainOutcome outcome = it->second(args);
+  const TrainOutcome outcome = Train(args);
   if (args.json) {
     PrintJson(outcome.json);
   } else {
@@ -170,6 +166,14 @@ void RunEvaluate(const EvaluateArgs& args) {
 
 }  // namespace
 
+TrainOutcome Train(const TrainArgs& args) {
+  const auto it = TrainKinds().find(args.model);
+  if (it == TrainKinds().end()) {
+    throw InputError("--model: unknown kind '" + args.model + "' (expected " + KindList() + ")");
+  }
+  return it->second(args);
+}
+
 TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
   TrainerOptions o;
   o.hidden = args.hidden;
@@ -186,6 +190,7 @@ TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
   o.restarts = args.restarts;
   o.input_decay = args.input_decay;
   o.num_threads = args.threads;
+  o.stop = args.stop;
   std::string why;
   if (!o.IsValid(&why)) throw InputError("train: " + why);
   return o;

@@ -39,6 +39,9 @@ struct TrainArgs {
   std::string forward = "bp";      // --forward bp|analytical (inversion)
   std::string calibration_path;    // --calibration analytical.json (inversion)
   std::optional<double> tolerance_mm;  // --tolerance-mm (inversion): reachable within this
+  // Not an option: when set, the training stops once *stop is true (the
+  // Python module's Ctrl-C; solvers/trainer.h TrainerOptions::stop).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // The --json object (keys kind, iterations, train_loss, seconds, termination,
@@ -74,6 +77,11 @@ auto WithProgress(const std::string& label, Work&& work) -> decltype(work()) {
   bar.Tick(1);
   return result;
 }
+
+// Trains the kind args.model names (bp, inversion) and writes args.out_path:
+// `softik train` and the Python module's train(). Throws an input Error for
+// an unknown kind.
+TrainOutcome Train(const TrainArgs& args);
 
 // TrainerOptions from the arguments; throws an input Error (exit 2) naming
 // the option for unknown names or values out of range.

@@ -8,6 +8,12 @@ if(TARGET softik::solvers)
   target_include_directories(softik_bench_data PUBLIC ${PROJECT_SOURCE_DIR})
   softik_target_defaults(softik_bench_data)
 
+  # The C++ side of bench/python_predict.py (the Python module's predict).
+  add_executable(python_predict_bench python_predict_bench.cc)
+  target_link_libraries(python_predict_bench PRIVATE softik_bench_data softik::models softik::solvers
+    softik::studies benchmark::benchmark)
+  softik_target_defaults(python_predict_bench)
+
   foreach(name inference_bench train_bench)
     add_executable(${name} ${name}.cc)
     target_link_libraries(${name} PRIVATE softik_bench_data softik::models softik::solvers

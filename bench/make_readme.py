@@ -304,6 +304,28 @@ def memory_section(path):
     return lines
 
 
+def python_section(path):
+    """bench/python_predict.py's figures: the Python module's predict on 10^5
+    targets from numpy against the C++ Predict loop, one thread."""
+    if not os.path.exists(path):
+        return ["The Python comparison did not run (python_predict.json missing)."]
+    r = load(path)
+    ok = "met" if r["ratio"] <= r["max_ratio"] else "missed"
+    when = f" Measured {r['date']} (load average {r['loadavg']})." if r.get("date") else ""
+    return [
+        f"`model.predict(tips, threads=1)` on {r['queries']} targets in a float64 numpy array "
+        f"against bench/python_predict_bench's C++ `Predict` loop over the same model file "
+        f"({r['model']}) and targets; best CPU time of the repetitions, per query "
+        f"(`bench/python_predict.py`).{when}",
+        "",
+        "| figure | value | unit | target | verdict |",
+        "|---|---|---|---|---|",
+        f"| Python predict, per query | {fmt(r['python_s_per_query'] * 1e9)} | ns |  |  |",
+        f"| C++ Predict, per query | {fmt(r['cpp_s_per_query'] * 1e9)} | ns |  |  |",
+        f"| ratio Python / C++ | {fmt(r['ratio'])} | x | <= {fmt(r['max_ratio'])} x | {ok} |",
+    ]
+
+
 def main():
     results = sys.argv[1]
     machine = load(os.path.join(results, "machine.json"))
@@ -352,6 +374,10 @@ def main():
         out.extend(peer_section(load(peers_path)))
     else:
         out.append("The peer comparison did not run (peers.json missing).")
+    out.append("")
+    out.append("## Python")
+    out.append("")
+    out.extend(python_section(os.path.join(results, "python_predict.json")))
     out.append("")
     out.append("## Memory")
     out.append("")

@@ -73,7 +73,7 @@ class GdTrainer final : public Trainer {
       run.goal_reached = true;
       run.termination = "goal reached";
     }
-    while (!run.goal_reached && epoch < o.max_iterations) {
+    while (!run.goal_reached && epoch < o.max_iterations && !o.StopRequested()) {
       ++epoch;
       previous = p;
       if (o.gd_mode == GdMode::kBatch) {

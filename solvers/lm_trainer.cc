@@ -25,10 +25,12 @@ namespace {
 class GoalCallback final : public ceres::IterationCallback {
  public:
   GoalCallback(double goal_mse, TrainingRun* run, int hidden, double input_decay,
-               const std::vector<double>* params)
-      : goal_mse_(goal_mse), run_(run), hidden_(hidden), input_decay_(input_decay), params_(params) {}
+               const std::vector<double>* params, const TrainerOptions* options)
+      : goal_mse_(goal_mse), run_(run), hidden_(hidden), input_decay_(input_decay), params_(params),
+        options_(options) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (options_->StopRequested()) return ceres::SOLVER_ABORT;
     double mse = 2.0 * s.cost;  // Ceres' cost is E = MSE / 2 (+ the decay term)
     if (input_decay_ > 0.0) mse -= input_decay_ * InputWeightSquaredNorm(hidden_, *params_);
     if (s.iteration == 0) run_->initial_mse = mse;
@@ -50,6 +52,7 @@ class GoalCallback final : public ceres::IterationCallback {
   int hidden_;
   double input_decay_;
   const std::vector<double>* params_;
+  const TrainerOptions* options_;
   int last_recorded_ = -1;
   double last_mse_ = 0.0;
 };
@@ -70,7 +73,7 @@ class LmTrainer final : public Trainer {
     InputDecayCost decay(o.hidden, o.input_decay);
     if (o.input_decay > 0.0) problem.AddResidualBlock(&decay, nullptr, params->data());
 
-    GoalCallback callback(o.goal_mse, &run, o.hidden, o.input_decay, params);
+    GoalCallback callback(o.goal_mse, &run, o.hidden, o.input_decay, params, &o);
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
     so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;

@@ -190,8 +190,9 @@ void Trainer::Train(const StandardisedData& data, BpNetwork* network,
   std::vector<std::vector<double>> params(static_cast<std::size_t>(restarts));
   ParallelFor(static_cast<std::size_t>(restarts), options_.num_threads, [&](std::size_t r) {
     params[r] = InitialParameters(options_, static_cast<int>(r));
-    runs[r] = Minimise(data, &params[r]);
+    if (!options_.StopRequested()) runs[r] = Minimise(data, &params[r]);
   });
+  if (options_.StopRequested()) throw RuntimeError("training interrupted");
   std::size_t best = 0;
   int total = 0, reaching = 0;
   const auto key = [](double mse) {

@@ -26,6 +26,7 @@
 // eq. (4), E' = 1/2 sum_q e_q^2 per sample, online eta_here = K eta' = 3 eta'.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -78,6 +79,13 @@ struct TrainerOptions {
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
+  // When set, training stops at the next iteration (LM) or epoch (GD) once
+  // *stop is true, and Train throws a runtime Error "training interrupted".
+  // Not an option of the result: left out of ToJsonString.
+  const std::atomic<bool>* stop = nullptr;
+
+  // True when stop is set and true.
+  bool StopRequested() const { return stop != nullptr && stop->load(); }
 
   // True when every option is in range; otherwise `error` names the
   // violated constraint ("hidden must be >= 1 (got 0)").
@@ -152,7 +160,8 @@ class Trainer {
   // Seeded initialisation, options().restarts runs of Minimise, keeps the
   // lowest final MSE (ties: lowest index). `network` must have hidden() ==
   // options().hidden; its parameters are replaced. Throws an input Error if
-  // data is empty or sizes disagree.
+  // data is empty or sizes disagree, and a runtime Error when options().stop
+  // ended the training.
   void Train(const StandardisedData& data, BpNetwork* network, TrainingSummary* summary) const;
 
  private:

@@ -2,7 +2,7 @@
 # declares it with softik_test().
 add_library(softik_testing INTERFACE)
 target_include_directories(softik_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-foreach(dir core models solvers calibration hw hw_real studies beyond app acceptance)
+foreach(dir core models solvers calibration hw hw_real studies beyond app acceptance python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
