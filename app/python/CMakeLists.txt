@@ -18,6 +18,9 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 
+# The interpreter the module is built for; tests/python runs pytest with it.
+set(SOFTIK_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "Python 3 of the softik module")
+
 set(SOFTIK_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Where cmake --install puts the Python package softik, relative to the prefix")
 

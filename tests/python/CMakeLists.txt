@@ -7,7 +7,7 @@ endif()
 set(python_tests test_data test_models test_train test_rigs test_examples test_install)
 foreach(name ${python_tests})
   add_test(NAME python.${name}
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+    COMMAND ${SOFTIK_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   set_tests_properties(python.${name} PROPERTIES

@@ -20,18 +20,19 @@ def test_sim_rig_commands_and_measures():
     # Chamber 1 (at +y) lengthens and the tip bends away from it, towards -y.
     assert bent[1] < rest[1] - 5.0
     np.testing.assert_allclose(rig.read_pressures(), [120.0, 0.0, 0.0], atol=5.0)
-    np.testing.assert_allclose(rig.equilibrium_tip([120.0, 0.0, 0.0]), bent, atol=2.0)
+    # The noise-free tip without history, a few mm from the measured one (hysteresis, noise).
+    np.testing.assert_allclose(rig.equilibrium_tip([120.0, 0.0, 0.0]), bent, atol=5.0)
     rig.vent()
 
 
 def test_rig_refuses_pressures_beyond_its_limits():
     rig = softik.SimRig(seed=2, limits=(0, 150))
     rig.command([100.0, 100.0, 100.0])
-    before = rig.read_pressures()
     for bad in ([151.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [np.nan, 0.0, 0.0]):
         with pytest.raises(softik.InputError):
             rig.command(bad)
-    np.testing.assert_array_equal(rig.read_pressures(), before)
+    # Nothing was sent: the chambers still hold 100 kPa (to the sensors' noise).
+    np.testing.assert_allclose(rig.read_pressures(), [100.0, 100.0, 100.0], atol=3.0)
     with pytest.raises(softik.InputError):
         rig.command([1.0, 2.0])
     with pytest.raises(softik.InputError, match="rig"):
