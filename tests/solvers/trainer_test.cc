@@ -8,8 +8,11 @@
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include "core/error.h"
 #include "solvers/bp_cost_function.h"
@@ -238,6 +241,37 @@ TEST(LmTrainer, StopsAtMaxIterationsWithoutAGoal) {
   EXPECT_EQ(s.iterations, 5);
   EXPECT_EQ(s.termination, "max iterations");
   EXPECT_FALSE(s.goal_reached);
+}
+
+TEST(Training, StopFlagEndsATrainingWithARuntimeError) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  for (TrainerKind kind : {TrainerKind::kLevenbergMarquardt, TrainerKind::kGradientDescent}) {
+    std::atomic<bool> stop{false};
+    TrainerOptions o;
+    o.solver = kind;
+    o.goal_mse = 0;
+    o.max_iterations = 100000000;  // hours: only the flag ends it in time
+    o.function_tolerance = o.gradient_tolerance = o.parameter_tolerance = 0;
+    o.restarts = 2;
+    o.stop = &stop;
+    std::thread stopper([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      stop = true;
+    });
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      TrainBpInverse(train, o, PressureLimits{}, nullptr);
+      ADD_FAILURE() << ToString(kind) << ": training ended without an error";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kRuntime);
+      EXPECT_STREQ(e.what(), "training interrupted");
+    }
+    stopper.join();
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0)
+        << ToString(kind);
+    // The flag is no option of the result.
+    EXPECT_EQ(o.ToJsonString(), [&] { TrainerOptions p = o; p.stop = nullptr; return p.ToJsonString(); }());
+  }
 }
 
 TEST(Training, SameSeedGivesBitIdenticalWeightsWhateverTheThreads) {
