@@ -65,11 +65,11 @@ std::vector<double> OptionalColumn(const py::object& values, std::size_t n, cons
   return std::vector<double>(a.data(), a.data() + n);
 }
 
-SampleFile MakeSampleFile(const InArray& pressures, const InArray& tips, const py::object& rep,
+SampleFile MakeSampleFile(const py::object& pressures, const py::object& tips, const py::object& rep,
                           const py::object& measured, const py::object& t,
                           const std::vector<std::string>& comments) {
-  const std::vector<Vec3> p = ToVec3s(pressures, "pressures");
-  const std::vector<Vec3> x = ToVec3s(tips, "tips");
+  const std::vector<Vec3> p = ToVec3s(AsArray(pressures, "pressures"), "pressures");
+  const std::vector<Vec3> x = ToVec3s(AsArray(tips, "tips"), "tips");
   if (p.size() != x.size()) {
     throw InputError("samples: " + std::to_string(p.size()) + " pressure rows but " +
                      std::to_string(x.size()) + " tip rows");
@@ -78,7 +78,7 @@ SampleFile MakeSampleFile(const InArray& pressures, const InArray& tips, const p
   const std::vector<double> times = OptionalColumn(t, p.size(), "t");
   std::vector<Vec3> m;
   if (!measured.is_none()) {
-    m = ToVec3s(InArray::ensure(measured), "measured");
+    m = ToVec3s(AsArray(measured, "measured"), "measured");
     if (m.size() != p.size()) throw InputError("measured: expected one row per sample");
   }
   SampleFile f;
@@ -98,8 +98,8 @@ SampleFile MakeSampleFile(const InArray& pressures, const InArray& tips, const p
   return f;
 }
 
-std::vector<Target> MakeTargets(const InArray& tips, const py::object& t) {
-  const std::vector<Vec3> x = ToVec3s(tips, "tips");
+std::vector<Target> MakeTargets(const py::object& tips, const py::object& t) {
+  const std::vector<Vec3> x = ToVec3s(AsArray(tips, "tips"), "tips");
   const std::vector<double> times = OptionalColumn(t, x.size(), "t");
   std::vector<Target> targets(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -156,7 +156,7 @@ void BindData(py::module_& m) {
   m.def("read_elongation",
         [](const py::object& path) { return SamplesDict(ReadElongation(PathArg(path))); }, py::arg("path"));
   m.def("write_samples",
-        [](const py::object& path, const InArray& pressures, const InArray& tips, const py::object& rep,
+        [](const py::object& path, const py::object& pressures, const py::object& tips, const py::object& rep,
            const py::object& measured, const py::object& t, const std::vector<std::string>& comments) {
           WriteSamples(PathArg(path), MakeSampleFile(pressures, tips, rep, measured, t, comments));
         },
@@ -170,7 +170,7 @@ void BindData(py::module_& m) {
         },
         py::arg("path"));
   m.def("write_targets",
-        [](const py::object& path, const InArray& tips, const py::object& t,
+        [](const py::object& path, const py::object& tips, const py::object& t,
            const std::vector<std::string>& comments) {
           WriteTargets(PathArg(path), MakeTargets(tips, t), comments);
         },

@@ -93,13 +93,16 @@ py::tuple PredictionsOut(const std::vector<Prediction>& predictions, bool one_ro
 
 bool OneRow(const InArray& a) { return a.ndim() == 1; }
 
-// Independent predictions on up to `threads` threads (0: all cores), written
-// straight into the result arrays; the GIL is released meanwhile.
-py::tuple Predict(const PyModel& m, const InArray& tips_in, int threads) {
+// Independent predictions on up to `threads` threads (0: all cores), read
+// from the caller's array and written straight into the result arrays; the
+// GIL is released meanwhile.
+py::tuple Predict(const PyModel& m, const py::object& tips_obj, int threads) {
   if (threads < 0) throw InputError("threads: must be >= 0 (0: all cores)");
-  const std::vector<Vec3> tips = ToVec3s(tips_in, "tips");
-  const std::size_t n = tips.size();
-  if (OneRow(tips_in)) return PredictionsOut({m.model->Predict(tips[0])}, true);
+  const InArray tips_in = AsArray(tips_obj, "tips");
+  if (OneRow(tips_in)) return PredictionsOut({m.model->Predict(ToVec3s(tips_in, "tips")[0])}, true);
+  CheckRows(tips_in, "tips");
+  const std::size_t n = static_cast<std::size_t>(tips_in.shape(0));
+  const double* tips = tips_in.data();
   py::array_t<double> pressures({static_cast<py::ssize_t>(n), py::ssize_t{3}});
   std::vector<PredictionStatus> status(n);
   double* out = pressures.mutable_data();
@@ -107,7 +110,7 @@ py::tuple Predict(const PyModel& m, const InArray& tips_in, int threads) {
     py::gil_scoped_release release;
     const InverseModel& model = *m.model;
     const auto one = [&](std::size_t i) {
-      const Prediction p = model.Predict(tips[i]);
+      const Prediction p = model.Predict(Vec3(tips[3 * i], tips[3 * i + 1], tips[3 * i + 2]));
       out[3 * i] = p.pressures_kpa[0];
       out[3 * i + 1] = p.pressures_kpa[1];
       out[3 * i + 2] = p.pressures_kpa[2];
@@ -122,7 +125,8 @@ py::tuple Predict(const PyModel& m, const InArray& tips_in, int threads) {
   return py::make_tuple(pressures, StatusArray(status));
 }
 
-py::tuple PredictPath(const PyModel& m, const InArray& tips_in) {
+py::tuple PredictPath(const PyModel& m, const py::object& tips_obj) {
+  const InArray tips_in = AsArray(tips_obj, "tips");
   const std::vector<Vec3> tips = ToVec3s(tips_in, "tips");
   std::vector<Prediction> predictions;
   {
@@ -133,7 +137,8 @@ py::tuple PredictPath(const PyModel& m, const InArray& tips_in) {
 }
 
 // Tips (and Jacobians) of a forward model for (N, 3) or (3,) pressures.
-py::object ForwardTip(const ForwardModel& f, const InArray& p_in) {
+py::object ForwardTip(const ForwardModel& f, const py::object& p_obj) {
+  const InArray p_in = AsArray(p_obj, "pressures");
   const std::vector<Vec3> p = ToVec3s(p_in, "pressures");
   std::vector<Vec3> tips(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) tips[i] = f.Tip(p[i]);
@@ -142,7 +147,8 @@ py::object ForwardTip(const ForwardModel& f, const InArray& p_in) {
   return out;
 }
 
-py::object ForwardJacobian(const ForwardModel& f, const InArray& p_in) {
+py::object ForwardJacobian(const ForwardModel& f, const py::object& p_obj) {
+  const InArray p_in = AsArray(p_obj, "pressures");
   const std::vector<Vec3> p = ToVec3s(p_in, "pressures");
   py::array_t<double> out({static_cast<py::ssize_t>(p.size()), py::ssize_t{3}, py::ssize_t{3}});
   double* data = out.mutable_data();
@@ -353,9 +359,9 @@ void BindModels(py::module_& m) {
   py::class_<PyForward>(m, "ForwardModel",
                         "pressures (kPa) -> tip (mm): tip(p) and jacobian(p) (d tip / d p, mm/kPa)")
       .def_property_readonly("kind", [](const PyForward& f) { return std::string(f.forward->kind()); })
-      .def("tip", [](const PyForward& f, const InArray& p) { return ForwardTip(*f.forward, p); },
+      .def("tip", [](const PyForward& f, const py::object& p) { return ForwardTip(*f.forward, p); },
            py::arg("pressures"))
-      .def("jacobian", [](const PyForward& f, const InArray& p) { return ForwardJacobian(*f.forward, p); },
+      .def("jacobian", [](const PyForward& f, const py::object& p) { return ForwardJacobian(*f.forward, p); },
            py::arg("pressures"));
 
   py::class_<PyModel, std::shared_ptr<PyModel>>(m, "Model", "a model file's inverse model (tip -> pressures)")
@@ -374,16 +380,20 @@ void BindModels(py::module_& m) {
                                if (!f) return py::none();
                                return py::cast(PyForward{f});
                              })
-      .def("predict", &Predict, py::arg("tips"), py::arg("threads") = 0)
-      .def("predict_path", &PredictPath, py::arg("tips"))
-      .def("tip", [](const PyModel& x, const InArray& p) { return ForwardTip(*RequireForward(x), p); },
-           py::arg("pressures"))
+      .def("predict", &Predict, py::arg("tips"), py::arg("threads") = 0,
+           "pressures (N, 3) kPa and status (N,) for independent tips (N, 3) mm, as `softik predict "
+           "--independent`; threads=0: all cores, the result is the same for any count")
+      .def("predict_path", &PredictPath, py::arg("tips"),
+           "pressures and status for tips along a path, each solve warm-started from the previous "
+           "answer (`softik predict` on timed targets)")
+      .def("tip", [](const PyModel& x, const py::object& p) { return ForwardTip(*RequireForward(x), p); },
+           py::arg("pressures"), "the forward model's tips (N, 3) mm for pressures (N, 3) kPa")
       .def("jacobian",
-           [](const PyModel& x, const InArray& p) { return ForwardJacobian(*RequireForward(x), p); },
-           py::arg("pressures"))
+           [](const PyModel& x, const py::object& p) { return ForwardJacobian(*RequireForward(x), p); },
+           py::arg("pressures"), "the forward model's d tip / d p (N, 3, 3) mm/kPa")
       .def("save",
            [](const PyModel& x, const py::object& path) { SaveModel(PathArg(path), *x.model, x.provenance); },
-           py::arg("path"))
+           py::arg("path"), "writes the model file (atomically), byte for byte what the CLI writes")
       .def("_forget_path", [](PyModel& x) { x.path.clear(); })
       .def("__repr__", [](const PyModel& x) {
         return "<softik.Model kind=" + std::string(x.model->kind()) + " name='" + x.model->name() +

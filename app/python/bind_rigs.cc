@@ -30,7 +30,8 @@ struct PyRig {
   std::unique_ptr<std::mutex> lock = std::make_unique<std::mutex>();
 };
 
-Vec3 One(const InArray& a, const std::string& what) {
+Vec3 One(const py::object& obj, const std::string& what) {
+  const InArray a = AsArray(obj, what);
   if (a.ndim() != 1) throw InputError(what + ": expected 3 values");
   return ToVec3s(a, what)[0];
 }
@@ -129,10 +130,10 @@ py::dict Figure8Targets(PyRig& r, int waypoints, double half_width_x, double hal
   return d;
 }
 
-py::dict DriveRun(const py::object& model_obj, const InArray& targets_in, PyRig& r, int measurements,
+py::dict DriveRun(const py::object& model_obj, const py::object& targets_in, PyRig& r, int measurements,
                   const std::string& out) {
   const std::shared_ptr<const InverseModel> model = ModelOf(model_obj);
-  const std::vector<Vec3> targets = ToVec3s(targets_in, "targets");
+  const std::vector<Vec3> targets = ToVec3s(AsArray(targets_in, "targets"), "targets");
   DriveOptions o;
   o.measurements_per_waypoint = measurements;
   std::string why;
@@ -181,34 +182,36 @@ py::dict StudyPaper(const std::string& out, const py::dict& options) {
     std::string key = py::str(k);
     for (char& c : key) c = c == '_' ? '-' : c;
     if (key == "from-") key = "from";
-    if (key == "seed") o.seed = v.cast<std::uint64_t>();
-    else if (key == "threads") o.threads = count(v, key);
-    else if (key == "quick") quick = v.cast<bool>();
-    else if (key == "no-pointer") no_pointer = v.cast<bool>();
-    else if (key == "data") o.samples_path = text(v, key);
-    else if (key == "elongation") o.elongation_path = text(v, key);
-    else if (key == "rig") rig.rig = text(v, key);
-    else if (key == "rig-config") rig.rig_config = text(v, key);
-    else if (key == "cameras") rig.cameras = text(v, key);
-    else if (key == "limits") rig.limits = text(v, key);
-    else if (key == "repeats") repeats = count(v, key);
-    else if (key == "from") from = count(v, key);
-    else if (key == "to") to = count(v, key);
-    else if (key == "trainers") trainers = v.cast<std::vector<std::string>>();
-    else if (key == "lrs") lrs = v.cast<std::vector<double>>();
-    else if (key == "epochs") epochs = count(v, key);
-    else if (key == "goal") o.training.goal_mse = num(v, key);
-    else if (key == "waypoints") waypoints = count(v, key);
-    else if (key == "levels") levels = text(v, key);
-    else if (key == "grid-repeats") grid_repeats = count(v, key);
-    else if (key == "validation") o.validation_fraction = num(v, key);
-    else if (key == "cap-mm") o.cap_mm = num(v, key);
-    else if (key == "fit-d") o.fit_chamber_offset = v.cast<bool>();
-    else if (key == "gd-mode") o.training.gd_mode = text(v, key);
-    else if (key == "input-decay") o.training.input_decay = num(v, key);
-    else if (key == "gnuplot") o.gnuplot = text(v, key);
-    else {
-      throw InputError("study_paper: unknown option '" + std::string(py::str(k)) + "'");
+    try {
+      if (key == "seed") o.seed = v.cast<std::uint64_t>();
+      else if (key == "threads") o.threads = count(v, key);
+      else if (key == "quick") quick = v.cast<bool>();
+      else if (key == "no-pointer") no_pointer = v.cast<bool>();
+      else if (key == "data") o.samples_path = text(v, key);
+      else if (key == "elongation") o.elongation_path = text(v, key);
+      else if (key == "rig") rig.rig = text(v, key);
+      else if (key == "rig-config") rig.rig_config = text(v, key);
+      else if (key == "cameras") rig.cameras = text(v, key);
+      else if (key == "limits") rig.limits = text(v, key);
+      else if (key == "repeats") repeats = count(v, key);
+      else if (key == "from") from = count(v, key);
+      else if (key == "to") to = count(v, key);
+      else if (key == "trainers") trainers = v.cast<std::vector<std::string>>();
+      else if (key == "lrs") lrs = v.cast<std::vector<double>>();
+      else if (key == "epochs") epochs = count(v, key);
+      else if (key == "goal") o.training.goal_mse = num(v, key);
+      else if (key == "waypoints") waypoints = count(v, key);
+      else if (key == "levels") levels = text(v, key);
+      else if (key == "grid-repeats") grid_repeats = count(v, key);
+      else if (key == "validation") o.validation_fraction = num(v, key);
+      else if (key == "cap-mm") o.cap_mm = num(v, key);
+      else if (key == "fit-d") o.fit_chamber_offset = v.cast<bool>();
+      else if (key == "gd-mode") o.training.gd_mode = text(v, key);
+      else if (key == "input-decay") o.training.input_decay = num(v, key);
+      else if (key == "gnuplot") o.gnuplot = text(v, key);
+      else throw InputError("study_paper: unknown option '" + std::string(py::str(k)) + "'");
+    } catch (const py::cast_error&) {
+      throw InputError("--" + key + ": wrong type " + std::string(py::repr(v)));
     }
   }
   if (quick) o.MakeQuick();
@@ -262,7 +265,7 @@ void BindRigs(py::module_& m) {
       .def_property_readonly("description", [](const PyRig& r) { return r.rig->Describe(); })
       .def_property_readonly("elapsed_s", [](const PyRig& r) { return r.rig->ElapsedSeconds(); })
       .def("command",
-           [](PyRig& r, const InArray& p) {
+           [](PyRig& r, const py::object& p) {
              const Vec3 v = One(p, "pressures");
              Locked(r, [&] { r.rig->SetPressures(v); return 0; });
            },
@@ -271,7 +274,7 @@ void BindRigs(py::module_& m) {
       .def("read_pressures", [](PyRig& r) { return Vec(Locked(r, [&] { return r.rig->ReadPressures(); })); })
       .def("vent", [](PyRig& r) { Locked(r, [&] { r.rig->Vent(); return 0; }); })
       .def("equilibrium_tip",
-           [](PyRig& r, const InArray& p) {
+           [](PyRig& r, const py::object& p) {
              const Vec3 v = One(p, "pressures");
              SimRig& sim = RequireSim(r, "equilibrium_tip");
              return Vec(Locked(r, [&] { return sim.EquilibriumTip(v); }));

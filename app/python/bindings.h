@@ -31,6 +31,11 @@ using InArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 // "`what`: expected an (N, 3) array of float, got shape (...)" otherwise, and
 // one naming the row when a value is not finite.
 std::vector<Vec3> ToVec3s(const InArray& a, const std::string& what);
+// The same checks without the copy.
+void CheckRows(const InArray& a, const std::string& what);
+// Any array-like as a float64 array; an input Error naming `what` when it
+// cannot be one.
+InArray AsArray(const py::handle& obj, const std::string& what);
 // A fresh (N, 3) float64 array.
 py::array_t<double> FromVec3s(const std::vector<Vec3>& rows);
 // A fresh (N,) float64 array.

@@ -1,6 +1,7 @@
 // The extension module softik._softik: the error types, the array helpers
 // shared by the bindings, and the registration of every binding file. The
 // package's __init__.py builds the documented API on it.
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -10,8 +11,7 @@
 
 namespace softik::python {
 
-std::vector<Vec3> ToVec3s(const InArray& a, const std::string& what) {
-  std::vector<Vec3> rows;
+void CheckRows(const InArray& a, const std::string& what) {
   const bool one_row = a.ndim() == 1 && a.shape(0) == 3;
   if (!one_row && !(a.ndim() == 2 && a.shape(1) == 3)) {
     std::string shape = "(";
@@ -23,15 +23,26 @@ std::vector<Vec3> ToVec3s(const InArray& a, const std::string& what) {
   }
   const py::ssize_t n = one_row ? 1 : a.shape(0);
   const double* data = a.data();
-  rows.resize(static_cast<std::size_t>(n));
   for (py::ssize_t i = 0; i < n; ++i) {
-    const Vec3 row(data[3 * i], data[3 * i + 1], data[3 * i + 2]);
-    if (!row.allFinite()) {
+    if (!std::isfinite(data[3 * i]) || !std::isfinite(data[3 * i + 1]) || !std::isfinite(data[3 * i + 2])) {
       throw InputError(what + ": row " + std::to_string(i) + " is not finite (DATA.md: every value is)");
     }
-    rows[static_cast<std::size_t>(i)] = row;
   }
+}
+
+std::vector<Vec3> ToVec3s(const InArray& a, const std::string& what) {
+  CheckRows(a, what);
+  const std::size_t n = a.ndim() == 1 ? 1 : static_cast<std::size_t>(a.shape(0));
+  const double* data = a.data();
+  std::vector<Vec3> rows(n);
+  for (std::size_t i = 0; i < n; ++i) rows[i] = Vec3(data[3 * i], data[3 * i + 1], data[3 * i + 2]);
   return rows;
+}
+
+InArray AsArray(const py::handle& obj, const std::string& what) {
+  InArray a = InArray::ensure(obj);
+  if (!a) throw InputError(what + ": expected an (N, 3) array of float, got " + std::string(py::repr(obj)));
+  return a;
 }
 
 py::array_t<double> FromVec3s(const std::vector<Vec3>& rows) {

@@ -120,3 +120,7 @@ def test_bad_tips_raise_input_error(bp_file):
         m.predict(np.zeros((5, 2)))
     with pytest.raises(softik.InputError):
         m.predict(np.zeros((2, 3, 3)))
+    with pytest.raises(softik.InputError, match="tips"):
+        m.predict("abc")
+    with pytest.raises(softik.InputError, match="row 1 is not finite"):
+        m.predict([[0.0, 0.0, 200.0], [np.inf, 0.0, 200.0]])

@@ -100,3 +100,5 @@ def test_study_paper_writes_the_clis_table1(tmp_path, cli):
     assert r["best_path"].endswith("best.json")
     with pytest.raises(softik.InputError, match="unknown option"):
         softik.study_paper(tmp_path / "x", quik=True)
+    with pytest.raises(softik.InputError, match="--seed"):
+        softik.study_paper(tmp_path / "x", seed=-2)

@@ -96,6 +96,8 @@ def test_bad_options_raise_the_clis_errors(data_dir, tmp_path, cli):
         softik.train(samples, limits="200:0")
     with pytest.raises(softik.InputError, match="nope.csv"):
         softik.train(tmp_path / "nope.csv")
+    with pytest.raises(softik.InputError, match="--seed"):
+        softik.train(samples, seed=-1)
     assert not (tmp_path / "x.json").exists()
 
 

@@ -43,6 +43,12 @@ def _rows(values, name):
     return a
 
 
+def _seed(seed):
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise InputError(f"--seed: expected a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
 def _column(values, n, name, dtype=np.float64):
     if values is None:
         return None
@@ -242,7 +248,7 @@ def train(samples, model="bp", seed=1, out=None, **options):
     with tempfile.TemporaryDirectory(prefix="softik-") as tmp:
         data, label = _data_file(samples, tmp, "samples.csv", lambda p, s: s.write(p))
         target = os.fspath(out) if out is not None else os.path.join(tmp, "model.json")
-        result = _softik.train(data, target, model, seed, options, label)
+        result = _softik.train(data, target, str(model), _seed(seed), options, label)
         if out is None:
             result._forget_path()
         return result
@@ -273,8 +279,9 @@ class Rig:
     "serial:/dev/ttyACM0" (with cameras=), or "exec:COMMAND"."""
 
     def __init__(self, spec="sim", seed=1, config=None, limits="0:200", ideal=False, cameras=None):
-        self._rig = _softik.Rig(spec, "" if config is None else os.fspath(config), seed, ideal,
-                                _limits_text(limits), "" if cameras is None else os.fspath(cameras))
+        self._rig = _softik.Rig(str(spec), "" if config is None else os.fspath(config), _seed(seed),
+                                bool(ideal), _limits_text(limits),
+                                "" if cameras is None else os.fspath(cameras))
 
     limits = property(lambda self: self._rig.limits, doc="(min, max) kPa the rig enforces")
     length_at_rest_mm = property(lambda self: self._rig.length_at_rest_mm)
