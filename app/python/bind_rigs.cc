@@ -1,6 +1,7 @@
 // Rigs, collection, the figure-8, driving and the paper's study from Python,
 // the same library calls as `softik collect`, `trajectory figure8`, `drive`
 // and `study paper`. Long work runs with the GIL released.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -13,13 +14,17 @@
 
 #include "app/cli_common.h"
 #include "app/python/bindings.h"
+#include "core/dataset.h"
 #include "core/error.h"
+#include "core/seed.h"
 #include "hw/collect.h"
 #include "hw/rig_factory.h"
 #include "hw/sim_rig.h"
+#include "studies/bp_training.h"
 #include "studies/drive.h"
 #include "studies/figure8.h"
 #include "studies/study_paper.h"
+#include "studies/sweep.h"
 
 namespace softik::python {
 namespace {
@@ -145,6 +150,67 @@ py::dict DriveRun(const py::object& model_obj, const py::object& targets_in, PyR
   py::dict d = RunDict(run, comments);
   d["length_at_rest_mm"] = r.rig->length_at_rest_mm();
   return d;
+}
+
+// `softik sweep hidden|lr --data DATA --json ...` (Figs. 5 and 6): the
+// --json object, as a JSON text. Options as the CLI spells them.
+std::string Sweep(const std::string& kind, const std::string& data, std::uint64_t seed, int threads,
+                  const py::dict& options) {
+  if (kind != "hidden" && kind != "lr") throw InputError("sweep: unknown kind '" + kind + "' (expected hidden|lr)");
+  if (threads < 0) throw InputError("--threads: must be >= 0 (0: all cores)");
+  BpTrainSettings training;
+  HiddenSweepOptions hidden;
+  LrSweepOptions lr;
+  std::string limits = "0:200", split = "paper";
+  double validation = 0.2;
+  for (const auto& [k, v] : options) {
+    std::string key = py::str(k);
+    for (char& c : key) c = c == '_' ? '-' : c;
+    if (key == "from-") key = "from";
+    try {
+      if (key == "epochs") training.max_iterations = v.cast<int>();
+      else if (key == "goal") training.goal_mse = v.cast<double>();
+      else if (key == "gd-mode") training.gd_mode = v.cast<std::string>();
+      else if (key == "input-decay") training.input_decay = v.cast<double>();
+      else if (key == "validation") validation = v.cast<double>();
+      else if (key == "split") split = v.cast<std::string>();
+      else if (key == "limits") limits = v.cast<std::string>();
+      else if (key == "repeats") hidden.repeats = lr.repeats = v.cast<int>();
+      else if (key == "trainers") hidden.trainers = lr.trainers = v.cast<std::vector<std::string>>();
+      else if (kind == "hidden" && key == "from") hidden.from = v.cast<int>();
+      else if (kind == "hidden" && key == "to") hidden.to = v.cast<int>();
+      else if (kind == "hidden" && key == "lr") hidden.lr = v.cast<double>();
+      else if (kind == "lr" && key == "lrs") lr.lrs = v.cast<std::vector<double>>();
+      else if (kind == "lr" && key == "hidden") lr.hidden = v.cast<int>();
+      else throw InputError("sweep " + kind + ": unknown option '" + std::string(py::str(k)) + "'");
+    } catch (const py::cast_error&) {
+      throw InputError("--" + key + ": wrong type " + std::string(py::repr(v)));
+    }
+  }
+  if (kind == "lr" && std::find(lr.trainers.begin(), lr.trainers.end(), "gd") == lr.trainers.end()) {
+    throw InputError("--trainers: the learning-rate sweep needs gd");
+  }
+  const auto specs = kind == "hidden" ? HiddenSweepSpecs(hidden, DeriveSeed(seed, 101))
+                                      : LrSweepSpecs(lr, DeriveSeed(seed, 102));
+  const PressureLimits lim = ParseLimits(limits, "--limits");
+  const Pairs pairs = AverageRepetitions(ReadSamples(data));
+  const SweepData sweep_data = MakeSweepData(pairs, ParseSplit(split), validation, DeriveSeed(seed, 100), lim);
+  const TrainCallback train = MakeBpTrainCallback(training, lim);
+  const auto runs = RunInterruptible(
+      [&] { return RunSweep(specs, sweep_data, train, threads, "sweep " + kind); }, nullptr);
+  nlohmann::ordered_json best;
+  if (kind == "hidden") {
+    const HiddenChoice c = ChooseHidden(runs);
+    best = {{"trainer", c.trainer}, {"hidden", c.hidden}, {"run", c.run},
+            {"median_validation_r2", app::JsonDouble(c.median_validation_r2)},
+            {"test_r2", app::JsonDouble(runs[c.run].test.r2)}, {"rule", "highest median validation R^2"}};
+  } else {
+    const LrChoice c = ChooseLr(runs, "gd");
+    best = {{"trainer", c.trainer}, {"lr", c.lr}, {"run", c.run},
+            {"mean_validation_loss", app::JsonDouble(c.mean_validation_loss)},
+            {"test_r2", app::JsonDouble(runs[c.run].test.r2)}, {"rule", "lowest mean final validation loss"}};
+  }
+  return SweepJson(kind, runs, best, true).dump();
 }
 
 // `softik study paper --out OUT ...` with the options as the CLI spells them.
@@ -289,6 +355,8 @@ void BindRigs(py::module_& m) {
   m.def("drive", &DriveRun, py::arg("model"), py::arg("targets"), py::arg("rig"), py::arg("measurements"),
         py::arg("out"));
   m.def("study_paper", &StudyPaper, py::arg("out"), py::arg("options"));
+  m.def("sweep", &Sweep, py::arg("kind"), py::arg("data"), py::arg("seed"), py::arg("threads"),
+        py::arg("options"));
 }
 
 }  // namespace softik::python

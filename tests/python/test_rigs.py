@@ -102,3 +102,26 @@ def test_study_paper_writes_the_clis_table1(tmp_path, cli):
         softik.study_paper(tmp_path / "x", quik=True)
     with pytest.raises(softik.InputError, match="--seed"):
         softik.study_paper(tmp_path / "x", seed=-2)
+
+
+def _without_seconds(j):
+    for run in j["runs"]:
+        run.pop("seconds", None)
+    return j
+
+
+@pytest.mark.parametrize("kind,options,flags", [
+    ("hidden", {"from_": 3, "to": 4, "repeats": 2, "epochs": 100},
+     ["--from", 3, "--to", 4, "--repeats", 2, "--epochs", 100]),
+    ("lr", {"lrs": [0.01, 0.1], "hidden": 5, "epochs": 50}, ["--lrs", "0.01,0.1", "--hidden", 5, "--epochs", 50]),
+])
+def test_sweep_equals_softik_sweep(data_dir, tmp_path, cli, kind, options, flags):
+    samples = data_dir / "samples.csv"
+    out = cli("sweep", kind, "--data", samples, "--out", tmp_path / "cli", "--seed", 6, "--json", *flags)
+    want = _without_seconds(json.loads(out.stdout))
+    got = softik.sweep(kind, samples, seed=6, threads=2, **options)
+    assert all(run["seconds"] >= 0 for run in got["runs"])
+    assert _without_seconds(got) == want
+    assert len(got["runs"]) == (8 if kind == "hidden" else 3)
+    with pytest.raises(softik.InputError, match="unknown option"):
+        softik.sweep(kind, samples, tooo=4)

@@ -15,6 +15,7 @@ Training, collection, driving and the study run with the GIL released;
 Ctrl-C stops a training.
 """
 
+import json
 import os
 import tempfile
 
@@ -28,7 +29,7 @@ __all__ = [
     "InputError", "Model", "ForwardModel", "Samples", "Targets", "Run", "Calibration",
     "Rig", "SimRig", "read_samples", "read_elongation", "write_samples", "read_targets",
     "write_targets", "read_run", "load_model", "train", "calibrate", "figure8", "drive",
-    "study_paper", "STATUS",
+    "sweep", "study_paper", "STATUS",
 ]
 
 #: The per-row status names of predictions and runs (DATA.md).
@@ -347,6 +348,17 @@ def drive(model, targets, rig=None, measurements=1, out=None):
     rig = SimRig() if rig is None else rig
     tips = np.asarray(targets.tips if isinstance(targets, Targets) else targets, dtype=np.float64)
     return Run(_softik.drive(model, tips, rig._rig, measurements, "" if out is None else os.fspath(out)))
+
+
+def sweep(kind, samples, seed=1, threads=0, **options):
+    """``softik sweep hidden|lr --data SAMPLES --json``: the paper's Fig. 5
+    (kind="hidden": from_, to, repeats, trainers, lr) or Fig. 6 (kind="lr":
+    lrs, hidden, repeats, trainers) study, with epochs, goal, gd_mode,
+    input_decay, validation, split and limits as the CLI's. Returns the CLI's
+    --json object: ``runs`` (one dict per training) and ``best``."""
+    with tempfile.TemporaryDirectory(prefix="softik-") as tmp:
+        data, _ = _data_file(samples, tmp, "samples.csv", lambda p, s: s.write(p))
+        return json.loads(_softik.sweep(str(kind), data, _seed(seed), int(threads), options))
 
 
 def study_paper(out, **options):
