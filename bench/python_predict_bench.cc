@@ -5,12 +5,12 @@
 // does on 10^5 of the bench data's tips.
 //
 //   SOFTIK_BENCH_MODEL=bp.json SOFTIK_BENCH_TARGETS=targets.csv python_predict_bench
+#include <benchmark/benchmark.h>
+
 #include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "bench/bench_data.h"
 #include "core/dataset.h"

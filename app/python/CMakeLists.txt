@@ -2,6 +2,11 @@
 # (PYTHONPATH=build/release/python) or, installed, from Debian's python3
 # (lib/python3/dist-packages under the prefix). The package softik/ holds the
 # pure-Python layer (__init__.py) and the extension _softik built here.
+if(SOFTIK_SANITIZE)
+  # An ASan-instrumented extension cannot load into an uninstrumented python3.
+  message(STATUS "Python module not built: SOFTIK_SANITIZE is on")
+  return()
+endif()
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   # Debian's interpreter, whose numpy the module is built against (a pyenv
   # python3 first on PATH has none).

@@ -1,11 +1,11 @@
 // DATA.md's files from Python: samples (and elongation runs), targets and
 // drive runs as float64 arrays with their provenance comments; the writers
 // write what the CLI writes (atomic, shortest round-trip numbers).
+#include <pybind11/stl.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <pybind11/stl.h>
 
 #include "app/python/bindings.h"
 #include "core/csv.h"
@@ -53,20 +53,23 @@ py::dict SamplesDict(const SampleFile& f) {
 
 // The (N,) values of an optional column, or empty for None; an input Error
 // when its length is not n.
-std::vector<double> OptionalColumn(const py::object& values, std::size_t n, const std::string& what) {
+std::vector<double> OptionalColumn(const py::object& values, std::size_t n,
+                                   const std::string& what) {
   if (values.is_none()) return {};
   const InArray a = InArray::ensure(values);
   if (!a || a.ndim() != 1 || static_cast<std::size_t>(a.shape(0)) != n) {
-    throw InputError(what + ": expected an (N,) array with one value per row (N = " + std::to_string(n) + ")");
+    throw InputError(
+        what + ": expected an (N,) array with one value per row (N = " + std::to_string(n) + ")");
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(a.data()[i])) throw InputError(what + ": row " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(a.data()[i]))
+      throw InputError(what + ": row " + std::to_string(i) + " is not finite");
   }
   return std::vector<double>(a.data(), a.data() + n);
 }
 
-SampleFile MakeSampleFile(const py::object& pressures, const py::object& tips, const py::object& rep,
-                          const py::object& measured, const py::object& t,
+SampleFile MakeSampleFile(const py::object& pressures, const py::object& tips,
+                          const py::object& rep, const py::object& measured, const py::object& t,
                           const std::vector<std::string>& comments) {
   const std::vector<Vec3> p = ToVec3s(AsArray(pressures, "pressures"), "pressures");
   const std::vector<Vec3> x = ToVec3s(AsArray(tips, "tips"), "tips");
@@ -151,37 +154,46 @@ py::dict RunDict(const std::vector<RunRow>& run, const std::vector<std::string>&
 py::dict SamplesToDict(const SampleFile& f) { return SamplesDict(f); }
 
 void BindData(py::module_& m) {
-  m.def("read_samples", [](const py::object& path) { return SamplesDict(ReadSamples(PathArg(path))); },
-        py::arg("path"));
-  m.def("read_elongation",
-        [](const py::object& path) { return SamplesDict(ReadElongation(PathArg(path))); }, py::arg("path"));
-  m.def("write_samples",
-        [](const py::object& path, const py::object& pressures, const py::object& tips, const py::object& rep,
-           const py::object& measured, const py::object& t, const std::vector<std::string>& comments) {
-          WriteSamples(PathArg(path), MakeSampleFile(pressures, tips, rep, measured, t, comments));
-        },
-        py::arg("path"), py::arg("pressures"), py::arg("tips"), py::arg("rep"), py::arg("measured"),
-        py::arg("t"), py::arg("comments"));
-  m.def("read_targets",
-        [](const py::object& path) {
-          const std::string p = PathArg(path);
-          const std::vector<Target> targets = ReadTargets(p);
-          return TargetsDict(targets, CsvTable::Read(p).comments());
-        },
-        py::arg("path"));
-  m.def("write_targets",
-        [](const py::object& path, const py::object& tips, const py::object& t,
-           const std::vector<std::string>& comments) {
-          WriteTargets(PathArg(path), MakeTargets(tips, t), comments);
-        },
-        py::arg("path"), py::arg("tips"), py::arg("t"), py::arg("comments"));
-  m.def("read_run",
-        [](const py::object& path) {
-          const std::string p = PathArg(path);
-          const std::vector<RunRow> run = ReadRun(p);
-          return RunDict(run, CsvTable::Read(p).comments());
-        },
-        py::arg("path"));
+  m.def(
+      "read_samples",
+      [](const py::object& path) { return SamplesDict(ReadSamples(PathArg(path))); },
+      py::arg("path"));
+  m.def(
+      "read_elongation",
+      [](const py::object& path) { return SamplesDict(ReadElongation(PathArg(path))); },
+      py::arg("path"));
+  m.def(
+      "write_samples",
+      [](const py::object& path, const py::object& pressures, const py::object& tips,
+         const py::object& rep, const py::object& measured, const py::object& t,
+         const std::vector<std::string>& comments) {
+        WriteSamples(PathArg(path), MakeSampleFile(pressures, tips, rep, measured, t, comments));
+      },
+      py::arg("path"), py::arg("pressures"), py::arg("tips"), py::arg("rep"), py::arg("measured"),
+      py::arg("t"), py::arg("comments"));
+  m.def(
+      "read_targets",
+      [](const py::object& path) {
+        const std::string p = PathArg(path);
+        const std::vector<Target> targets = ReadTargets(p);
+        return TargetsDict(targets, CsvTable::Read(p).comments());
+      },
+      py::arg("path"));
+  m.def(
+      "write_targets",
+      [](const py::object& path, const py::object& tips, const py::object& t,
+         const std::vector<std::string>& comments) {
+        WriteTargets(PathArg(path), MakeTargets(tips, t), comments);
+      },
+      py::arg("path"), py::arg("tips"), py::arg("t"), py::arg("comments"));
+  m.def(
+      "read_run",
+      [](const py::object& path) {
+        const std::string p = PathArg(path);
+        const std::vector<RunRow> run = ReadRun(p);
+        return RunDict(run, CsvTable::Read(p).comments());
+      },
+      py::arg("path"));
 }
 
 }  // namespace softik::python

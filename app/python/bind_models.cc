@@ -3,16 +3,16 @@
 // analytical models also carry a forward model (tip, jacobian). Training goes
 // through the CLI's own code (app/train_command.h Train), so a model trained
 // here is the one `softik train` writes for the same data, options and seed.
+#include <pybind11/stl.h>
+
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-#include <pybind11/stl.h>
 
 #include "app/python/bindings.h"
 #include "app/train_command.h"
@@ -37,7 +37,7 @@ struct PyForward {
 struct PyModel {
   std::shared_ptr<const InverseModel> model;
   Provenance provenance;
-  std::string path;        // the file it was loaded from ("" when made in memory)
+  std::string path;                  // the file it was loaded from ("" when made in memory)
   py::object training = py::none();  // train()'s report, a dict
 };
 
@@ -70,9 +70,7 @@ std::shared_ptr<const ForwardModel> RequireForward(const PyModel& m) {
   return f;
 }
 
-py::object Json(const std::string& text) {
-  return py::module_::import("json").attr("loads")(text);
-}
+py::object Json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
 // Pressures and status for `tips`, in the shape asked: (N, 3) and (N,), or
 // (3,) and a str for one (3,) row.
@@ -228,25 +226,39 @@ app::TrainArgs MakeTrainArgs(const std::string& kind, std::uint64_t seed, const 
   a.seed = seed;
   for (const auto& [k, v] : options) {
     const std::string key = Key(k);
-    if (key == "hidden") a.hidden = Cast<int>(v, key, "an integer");
-    else if (key == "solver") a.solver = Cast<std::string>(v, key, "lm or gd");
-    else if (key == "lr") a.learning_rate = Cast<double>(v, key, "a number");
-    else if (key == "epochs") a.epochs = Cast<int>(v, key, "an integer");
-    else if (key == "goal") a.goal = Cast<double>(v, key, "a number");
-    else if (key == "gd_mode") a.gd_mode = Cast<std::string>(v, key, "batch or online");
-    else if (key == "restarts") a.restarts = Cast<int>(v, key, "an integer");
-    else if (key == "input_decay") a.input_decay = Cast<double>(v, key, "a number");
-    else if (key == "split") a.split = Cast<std::string>(v, key, "paper or all");
-    else if (key == "limits") a.limits = LimitsText(v, key);
-    else if (key == "threads") a.threads = Cast<int>(v, key, "an integer");
-    else if (key == "forward") a.forward = Cast<std::string>(v, key, "bp, analytical or spline");
-    else if (key == "calibration") a.calibration_path = PathText(v, key);
+    if (key == "hidden")
+      a.hidden = Cast<int>(v, key, "an integer");
+    else if (key == "solver")
+      a.solver = Cast<std::string>(v, key, "lm or gd");
+    else if (key == "lr")
+      a.learning_rate = Cast<double>(v, key, "a number");
+    else if (key == "epochs")
+      a.epochs = Cast<int>(v, key, "an integer");
+    else if (key == "goal")
+      a.goal = Cast<double>(v, key, "a number");
+    else if (key == "gd_mode")
+      a.gd_mode = Cast<std::string>(v, key, "batch or online");
+    else if (key == "restarts")
+      a.restarts = Cast<int>(v, key, "an integer");
+    else if (key == "input_decay")
+      a.input_decay = Cast<double>(v, key, "a number");
+    else if (key == "split")
+      a.split = Cast<std::string>(v, key, "paper or all");
+    else if (key == "limits")
+      a.limits = LimitsText(v, key);
+    else if (key == "threads")
+      a.threads = Cast<int>(v, key, "an integer");
+    else if (key == "forward")
+      a.forward = Cast<std::string>(v, key, "bp, analytical or spline");
+    else if (key == "calibration")
+      a.calibration_path = PathText(v, key);
     else if (key == "tolerance_mm") {
       if (!v.is_none()) a.tolerance_mm = Cast<double>(v, key, "a number");
     } else {
-      throw InputError("train: unknown option '" + key +
-                       "' (expected hidden, solver, lr, epochs, goal, gd_mode, restarts, input_decay, "
-                       "split, limits, threads, forward, calibration, tolerance_mm)");
+      throw InputError(
+          "train: unknown option '" + key +
+          "' (expected hidden, solver, lr, epochs, goal, gd_mode, restarts, input_decay, "
+          "split, limits, threads, forward, calibration, tolerance_mm)");
     }
   }
   if (a.threads < 0) throw InputError("--threads: must be >= 0 (0: all cores)");
@@ -257,8 +269,9 @@ app::TrainArgs MakeTrainArgs(const std::string& kind, std::uint64_t seed, const 
 // does, with the GIL released and Ctrl-C stopping the trainer. With a
 // `data_label`, the model file's provenance names it instead of `data` (a
 // temporary file the package wrote from arrays).
-std::shared_ptr<PyModel> Train(const std::string& data, const std::string& out, const std::string& kind,
-                               std::uint64_t seed, const py::dict& options, const std::string& data_label) {
+std::shared_ptr<PyModel> Train(const std::string& data, const std::string& out,
+                               const std::string& kind, std::uint64_t seed, const py::dict& options,
+                               const std::string& data_label) {
   app::TrainArgs args = MakeTrainArgs(kind, seed, options);
   args.data_path = data;
   args.out_path = out;
@@ -284,12 +297,18 @@ py::dict Calibrate(const std::string& data, const std::string& out, const py::di
   bool fixed_l0 = false;
   for (const auto& [k, v] : options) {
     const std::string key = Key(k);
-    if (key == "limits") limits_text = LimitsText(v, key);
-    else if (key == "loss") loss = Cast<std::string>(v, key, "huber, cauchy or none");
-    else if (key == "loss_scale") loss_scale = Cast<double>(v, key, "a number");
-    else if (key == "cap_mm") cap_mm = Cast<double>(v, key, "a number");
-    else if (key == "fixed_l0") fixed_l0 = Cast<bool>(v, key, "True or False");
-    else if (key == "rig_config") rig_config = PathText(v, key);
+    if (key == "limits")
+      limits_text = LimitsText(v, key);
+    else if (key == "loss")
+      loss = Cast<std::string>(v, key, "huber, cauchy or none");
+    else if (key == "loss_scale")
+      loss_scale = Cast<double>(v, key, "a number");
+    else if (key == "cap_mm")
+      cap_mm = Cast<double>(v, key, "a number");
+    else if (key == "fixed_l0")
+      fixed_l0 = Cast<bool>(v, key, "True or False");
+    else if (key == "rig_config")
+      rig_config = PathText(v, key);
     else {
       throw InputError("calibrate: unknown option '" + key +
                        "' (expected limits, loss, loss_scale, cap_mm, fixed_l0, rig_config)");
@@ -358,21 +377,28 @@ std::shared_ptr<const InverseModel> ModelOf(const py::object& model) {
 void BindModels(py::module_& m) {
   py::class_<PyForward>(m, "ForwardModel",
                         "pressures (kPa) -> tip (mm): tip(p) and jacobian(p) (d tip / d p, mm/kPa)")
-      .def_property_readonly("kind", [](const PyForward& f) { return std::string(f.forward->kind()); })
-      .def("tip", [](const PyForward& f, const py::object& p) { return ForwardTip(*f.forward, p); },
-           py::arg("pressures"))
-      .def("jacobian", [](const PyForward& f, const py::object& p) { return ForwardJacobian(*f.forward, p); },
-           py::arg("pressures"));
+      .def_property_readonly("kind",
+                             [](const PyForward& f) { return std::string(f.forward->kind()); })
+      .def(
+          "tip", [](const PyForward& f, const py::object& p) { return ForwardTip(*f.forward, p); },
+          py::arg("pressures"))
+      .def(
+          "jacobian",
+          [](const PyForward& f, const py::object& p) { return ForwardJacobian(*f.forward, p); },
+          py::arg("pressures"));
 
-  py::class_<PyModel, std::shared_ptr<PyModel>>(m, "Model", "a model file's inverse model (tip -> pressures)")
+  py::class_<PyModel, std::shared_ptr<PyModel>>(m, "Model",
+                                                "a model file's inverse model (tip -> pressures)")
       .def_property_readonly("kind", [](const PyModel& x) { return std::string(x.model->kind()); })
       .def_property_readonly("name", [](const PyModel& x) { return x.model->name(); })
       .def_property_readonly("limits",
                              [](const PyModel& x) {
-                               return py::make_tuple(x.model->limits().min_kpa, x.model->limits().max_kpa);
+                               return py::make_tuple(x.model->limits().min_kpa,
+                                                     x.model->limits().max_kpa);
                              })
       .def_property_readonly("path", [](const PyModel& x) { return x.path; })
-      .def_property_readonly("provenance", [](const PyModel& x) { return ProvenanceDict(x.provenance); })
+      .def_property_readonly("provenance",
+                             [](const PyModel& x) { return ProvenanceDict(x.provenance); })
       .def_readonly("training", &PyModel::training)
       .def_property_readonly("forward",
                              [](const PyModel& x) -> py::object {
@@ -380,30 +406,42 @@ void BindModels(py::module_& m) {
                                if (!f) return py::none();
                                return py::cast(PyForward{f});
                              })
-      .def("predict", &Predict, py::arg("tips"), py::arg("threads") = 0,
-           "pressures (N, 3) kPa and status (N,) for independent tips (N, 3) mm, as `softik predict "
-           "--independent`; threads=0: all cores, the result is the same for any count")
+      .def(
+          "predict", &Predict, py::arg("tips"), py::arg("threads") = 0,
+          "pressures (N, 3) kPa and status (N,) for independent tips (N, 3) mm, as `softik predict "
+          "--independent`; threads=0: all cores, the result is the same for any count")
       .def("predict_path", &PredictPath, py::arg("tips"),
            "pressures and status for tips along a path, each solve warm-started from the previous "
            "answer (`softik predict` on timed targets)")
-      .def("tip", [](const PyModel& x, const py::object& p) { return ForwardTip(*RequireForward(x), p); },
-           py::arg("pressures"), "the forward model's tips (N, 3) mm for pressures (N, 3) kPa")
-      .def("jacobian",
-           [](const PyModel& x, const py::object& p) { return ForwardJacobian(*RequireForward(x), p); },
-           py::arg("pressures"), "the forward model's d tip / d p (N, 3, 3) mm/kPa")
-      .def("save",
-           [](const PyModel& x, const py::object& path) { SaveModel(PathArg(path), *x.model, x.provenance); },
-           py::arg("path"), "writes the model file (atomically), byte for byte what the CLI writes")
+      .def(
+          "tip",
+          [](const PyModel& x, const py::object& p) { return ForwardTip(*RequireForward(x), p); },
+          py::arg("pressures"), "the forward model's tips (N, 3) mm for pressures (N, 3) kPa")
+      .def(
+          "jacobian",
+          [](const PyModel& x, const py::object& p) {
+            return ForwardJacobian(*RequireForward(x), p);
+          },
+          py::arg("pressures"), "the forward model's d tip / d p (N, 3, 3) mm/kPa")
+      .def(
+          "save",
+          [](const PyModel& x, const py::object& path) {
+            SaveModel(PathArg(path), *x.model, x.provenance);
+          },
+          py::arg("path"), "writes the model file (atomically), byte for byte what the CLI writes")
       .def("_forget_path", [](PyModel& x) { x.path.clear(); })
       .def("__repr__", [](const PyModel& x) {
         return "<softik.Model kind=" + std::string(x.model->kind()) + " name='" + x.model->name() +
                "' limits=" + x.model->limits().ToString() + ">";
       });
 
-  m.def("load_model", [](const py::object& path) {
-    const std::string p = PathArg(path);
-    return Wrap(LoadModel(p), p);
-  }, py::arg("path"));
+  m.def(
+      "load_model",
+      [](const py::object& path) {
+        const std::string p = PathArg(path);
+        return Wrap(LoadModel(p), p);
+      },
+      py::arg("path"));
   m.def("train", &Train, py::arg("data"), py::arg("out"), py::arg("model"), py::arg("seed"),
         py::arg("options"), py::arg("data_label"));
   m.def("calibrate", &Calibrate, py::arg("data"), py::arg("out"), py::arg("options"),

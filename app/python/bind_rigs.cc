@@ -1,6 +1,8 @@
 // Rigs, collection, the figure-8, driving and the paper's study from Python,
 // the same library calls as `softik collect`, `trajectory figure8`, `drive`
 // and `study paper`. Long work runs with the GIL released.
+#include <pybind11/stl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -9,8 +11,6 @@
 #include <mutex>
 #include <string>
 #include <vector>
-
-#include <pybind11/stl.h>
 
 #include "app/cli_common.h"
 #include "app/python/bindings.h"
@@ -47,8 +47,9 @@ py::array_t<double> Vec(const Vec3& v) {
   return out;
 }
 
-std::shared_ptr<PyRig> MakePyRig(const std::string& spec, const std::string& config, std::uint64_t seed,
-                                 bool ideal, const std::string& limits, const std::string& cameras) {
+std::shared_ptr<PyRig> MakePyRig(const std::string& spec, const std::string& config,
+                                 std::uint64_t seed, bool ideal, const std::string& limits,
+                                 const std::string& cameras) {
   app::RigArgs a;
   a.rig = spec;
   a.rig_config = config;
@@ -88,8 +89,8 @@ py::dict GridOn(PyRig& r, const py::object& levels, int level_count, int repeats
   }
   g.level_count = level_count;
   g.repeats = repeats;
-  const SampleFile f = RunInterruptible([&] { return Guarded(r, [&] { return softik::CollectGrid(*r.rig, g); }); },
-                                        nullptr);
+  const SampleFile f = RunInterruptible(
+      [&] { return Guarded(r, [&] { return softik::CollectGrid(*r.rig, g); }); }, nullptr);
   return SamplesToDict(f);
 }
 
@@ -97,8 +98,8 @@ py::dict ElongationOn(PyRig& r, double step_kpa, int repeats) {
   ElongationProtocol e;
   e.step_kpa = step_kpa;
   e.repeats = repeats;
-  const SampleFile f =
-      RunInterruptible([&] { return Guarded(r, [&] { return softik::CollectElongation(*r.rig, e); }); }, nullptr);
+  const SampleFile f = RunInterruptible(
+      [&] { return Guarded(r, [&] { return softik::CollectElongation(*r.rig, e); }); }, nullptr);
   return SamplesToDict(f);
 }
 
@@ -118,7 +119,8 @@ py::dict Figure8Targets(PyRig& r, int waypoints, double half_width_x, double hal
   if (!o.IsValid(&why)) throw InputError(why);
   SimRig& sim = RequireSim(r, "figure8");
   const Figure8 f = Locked(r, [&] {
-    return MakeFigure8(o, [&sim](const Vec3& p) { return sim.EquilibriumTip(p); }, sim.limits());
+    return MakeFigure8(
+        o, [&sim](const Vec3& p) { return sim.EquilibriumTip(p); }, sim.limits());
   });
   std::vector<std::string> comments = f.comments;
   comments.push_back("checked on simulated rig " + sim.Describe());
@@ -135,8 +137,8 @@ py::dict Figure8Targets(PyRig& r, int waypoints, double half_width_x, double hal
   return d;
 }
 
-py::dict DriveRun(const py::object& model_obj, const py::object& targets_in, PyRig& r, int measurements,
-                  const std::string& out) {
+py::dict DriveRun(const py::object& model_obj, const py::object& targets_in, PyRig& r,
+                  int measurements, const std::string& out) {
   const std::shared_ptr<const InverseModel> model = ModelOf(model_obj);
   const std::vector<Vec3> targets = ToVec3s(AsArray(targets_in, "targets"), "targets");
   DriveOptions o;
@@ -156,7 +158,8 @@ py::dict DriveRun(const py::object& model_obj, const py::object& targets_in, PyR
 // --json object, as a JSON text. Options as the CLI spells them.
 std::string Sweep(const std::string& kind, const std::string& data, std::uint64_t seed, int threads,
                   const py::dict& options) {
-  if (kind != "hidden" && kind != "lr") throw InputError("sweep: unknown kind '" + kind + "' (expected hidden|lr)");
+  if (kind != "hidden" && kind != "lr")
+    throw InputError("sweep: unknown kind '" + kind + "' (expected hidden|lr)");
   if (threads < 0) throw InputError("--threads: must be >= 0 (0: all cores)");
   BpTrainSettings training;
   HiddenSweepOptions hidden;
@@ -168,47 +171,70 @@ std::string Sweep(const std::string& kind, const std::string& data, std::uint64_
     for (char& c : key) c = c == '_' ? '-' : c;
     if (key == "from-") key = "from";
     try {
-      if (key == "epochs") training.max_iterations = v.cast<int>();
-      else if (key == "goal") training.goal_mse = v.cast<double>();
-      else if (key == "gd-mode") training.gd_mode = v.cast<std::string>();
-      else if (key == "input-decay") training.input_decay = v.cast<double>();
-      else if (key == "validation") validation = v.cast<double>();
-      else if (key == "split") split = v.cast<std::string>();
-      else if (key == "limits") limits = v.cast<std::string>();
-      else if (key == "repeats") hidden.repeats = lr.repeats = v.cast<int>();
-      else if (key == "trainers") hidden.trainers = lr.trainers = v.cast<std::vector<std::string>>();
-      else if (kind == "hidden" && key == "from") hidden.from = v.cast<int>();
-      else if (kind == "hidden" && key == "to") hidden.to = v.cast<int>();
-      else if (kind == "hidden" && key == "lr") hidden.lr = v.cast<double>();
-      else if (kind == "lr" && key == "lrs") lr.lrs = v.cast<std::vector<double>>();
-      else if (kind == "lr" && key == "hidden") lr.hidden = v.cast<int>();
-      else throw InputError("sweep " + kind + ": unknown option '" + std::string(py::str(k)) + "'");
+      if (key == "epochs")
+        training.max_iterations = v.cast<int>();
+      else if (key == "goal")
+        training.goal_mse = v.cast<double>();
+      else if (key == "gd-mode")
+        training.gd_mode = v.cast<std::string>();
+      else if (key == "input-decay")
+        training.input_decay = v.cast<double>();
+      else if (key == "validation")
+        validation = v.cast<double>();
+      else if (key == "split")
+        split = v.cast<std::string>();
+      else if (key == "limits")
+        limits = v.cast<std::string>();
+      else if (key == "repeats")
+        hidden.repeats = lr.repeats = v.cast<int>();
+      else if (key == "trainers")
+        hidden.trainers = lr.trainers = v.cast<std::vector<std::string>>();
+      else if (kind == "hidden" && key == "from")
+        hidden.from = v.cast<int>();
+      else if (kind == "hidden" && key == "to")
+        hidden.to = v.cast<int>();
+      else if (kind == "hidden" && key == "lr")
+        hidden.lr = v.cast<double>();
+      else if (kind == "lr" && key == "lrs")
+        lr.lrs = v.cast<std::vector<double>>();
+      else if (kind == "lr" && key == "hidden")
+        lr.hidden = v.cast<int>();
+      else
+        throw InputError("sweep " + kind + ": unknown option '" + std::string(py::str(k)) + "'");
     } catch (const py::cast_error&) {
       throw InputError("--" + key + ": wrong type " + std::string(py::repr(v)));
     }
   }
-  if (kind == "lr" && std::find(lr.trainers.begin(), lr.trainers.end(), "gd") == lr.trainers.end()) {
+  if (kind == "lr" &&
+      std::find(lr.trainers.begin(), lr.trainers.end(), "gd") == lr.trainers.end()) {
     throw InputError("--trainers: the learning-rate sweep needs gd");
   }
   const auto specs = kind == "hidden" ? HiddenSweepSpecs(hidden, DeriveSeed(seed, 101))
                                       : LrSweepSpecs(lr, DeriveSeed(seed, 102));
   const PressureLimits lim = ParseLimits(limits, "--limits");
   const Pairs pairs = AverageRepetitions(ReadSamples(data));
-  const SweepData sweep_data = MakeSweepData(pairs, ParseSplit(split), validation, DeriveSeed(seed, 100), lim);
+  const SweepData sweep_data =
+      MakeSweepData(pairs, ParseSplit(split), validation, DeriveSeed(seed, 100), lim);
   const TrainCallback train = MakeBpTrainCallback(training, lim);
   const auto runs = RunInterruptible(
       [&] { return RunSweep(specs, sweep_data, train, threads, "sweep " + kind); }, nullptr);
   nlohmann::ordered_json best;
   if (kind == "hidden") {
     const HiddenChoice c = ChooseHidden(runs);
-    best = {{"trainer", c.trainer}, {"hidden", c.hidden}, {"run", c.run},
+    best = {{"trainer", c.trainer},
+            {"hidden", c.hidden},
+            {"run", c.run},
             {"median_validation_r2", app::JsonDouble(c.median_validation_r2)},
-            {"test_r2", app::JsonDouble(runs[c.run].test.r2)}, {"rule", "highest median validation R^2"}};
+            {"test_r2", app::JsonDouble(runs[c.run].test.r2)},
+            {"rule", "highest median validation R^2"}};
   } else {
     const LrChoice c = ChooseLr(runs, "gd");
-    best = {{"trainer", c.trainer}, {"lr", c.lr}, {"run", c.run},
+    best = {{"trainer", c.trainer},
+            {"lr", c.lr},
+            {"run", c.run},
             {"mean_validation_loss", app::JsonDouble(c.mean_validation_loss)},
-            {"test_r2", app::JsonDouble(runs[c.run].test.r2)}, {"rule", "lowest mean final validation loss"}};
+            {"test_r2", app::JsonDouble(runs[c.run].test.r2)},
+            {"rule", "lowest mean final validation loss"}};
   }
   return SweepJson(kind, runs, best, true).dump();
 }
@@ -249,33 +275,60 @@ py::dict StudyPaper(const std::string& out, const py::dict& options) {
     for (char& c : key) c = c == '_' ? '-' : c;
     if (key == "from-") key = "from";
     try {
-      if (key == "seed") o.seed = v.cast<std::uint64_t>();
-      else if (key == "threads") o.threads = count(v, key);
-      else if (key == "quick") quick = v.cast<bool>();
-      else if (key == "no-pointer") no_pointer = v.cast<bool>();
-      else if (key == "data") o.samples_path = text(v, key);
-      else if (key == "elongation") o.elongation_path = text(v, key);
-      else if (key == "rig") rig.rig = text(v, key);
-      else if (key == "rig-config") rig.rig_config = text(v, key);
-      else if (key == "cameras") rig.cameras = text(v, key);
-      else if (key == "limits") rig.limits = text(v, key);
-      else if (key == "repeats") repeats = count(v, key);
-      else if (key == "from") from = count(v, key);
-      else if (key == "to") to = count(v, key);
-      else if (key == "trainers") trainers = v.cast<std::vector<std::string>>();
-      else if (key == "lrs") lrs = v.cast<std::vector<double>>();
-      else if (key == "epochs") epochs = count(v, key);
-      else if (key == "goal") o.training.goal_mse = num(v, key);
-      else if (key == "waypoints") waypoints = count(v, key);
-      else if (key == "levels") levels = text(v, key);
-      else if (key == "grid-repeats") grid_repeats = count(v, key);
-      else if (key == "validation") o.validation_fraction = num(v, key);
-      else if (key == "cap-mm") o.cap_mm = num(v, key);
-      else if (key == "fit-d") o.fit_chamber_offset = v.cast<bool>();
-      else if (key == "gd-mode") o.training.gd_mode = text(v, key);
-      else if (key == "input-decay") o.training.input_decay = num(v, key);
-      else if (key == "gnuplot") o.gnuplot = text(v, key);
-      else throw InputError("study_paper: unknown option '" + std::string(py::str(k)) + "'");
+      if (key == "seed")
+        o.seed = v.cast<std::uint64_t>();
+      else if (key == "threads")
+        o.threads = count(v, key);
+      else if (key == "quick")
+        quick = v.cast<bool>();
+      else if (key == "no-pointer")
+        no_pointer = v.cast<bool>();
+      else if (key == "data")
+        o.samples_path = text(v, key);
+      else if (key == "elongation")
+        o.elongation_path = text(v, key);
+      else if (key == "rig")
+        rig.rig = text(v, key);
+      else if (key == "rig-config")
+        rig.rig_config = text(v, key);
+      else if (key == "cameras")
+        rig.cameras = text(v, key);
+      else if (key == "limits")
+        rig.limits = text(v, key);
+      else if (key == "repeats")
+        repeats = count(v, key);
+      else if (key == "from")
+        from = count(v, key);
+      else if (key == "to")
+        to = count(v, key);
+      else if (key == "trainers")
+        trainers = v.cast<std::vector<std::string>>();
+      else if (key == "lrs")
+        lrs = v.cast<std::vector<double>>();
+      else if (key == "epochs")
+        epochs = count(v, key);
+      else if (key == "goal")
+        o.training.goal_mse = num(v, key);
+      else if (key == "waypoints")
+        waypoints = count(v, key);
+      else if (key == "levels")
+        levels = text(v, key);
+      else if (key == "grid-repeats")
+        grid_repeats = count(v, key);
+      else if (key == "validation")
+        o.validation_fraction = num(v, key);
+      else if (key == "cap-mm")
+        o.cap_mm = num(v, key);
+      else if (key == "fit-d")
+        o.fit_chamber_offset = v.cast<bool>();
+      else if (key == "gd-mode")
+        o.training.gd_mode = text(v, key);
+      else if (key == "input-decay")
+        o.training.input_decay = num(v, key);
+      else if (key == "gnuplot")
+        o.gnuplot = text(v, key);
+      else
+        throw InputError("study_paper: unknown option '" + std::string(py::str(k)) + "'");
     } catch (const py::cast_error&) {
       throw InputError("--" + key + ": wrong type " + std::string(py::repr(v)));
     }
@@ -320,40 +373,55 @@ py::dict StudyPaper(const std::string& out, const py::dict& options) {
 
 void BindRigs(py::module_& m) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  py::class_<PyRig, std::shared_ptr<PyRig>>(m, "Rig", "a rig: the simulated one, or one named by --rig's spec")
-      .def(py::init(&MakePyRig), py::arg("spec"), py::arg("config"), py::arg("seed"), py::arg("ideal"),
-           py::arg("limits"), py::arg("cameras"))
+  py::class_<PyRig, std::shared_ptr<PyRig>>(
+      m, "Rig", "a rig: the simulated one, or one named by --rig's spec")
+      .def(py::init(&MakePyRig), py::arg("spec"), py::arg("config"), py::arg("seed"),
+           py::arg("ideal"), py::arg("limits"), py::arg("cameras"))
       .def_property_readonly("limits",
                              [](const PyRig& r) {
-                               return py::make_tuple(r.rig->limits().min_kpa, r.rig->limits().max_kpa);
+                               return py::make_tuple(r.rig->limits().min_kpa,
+                                                     r.rig->limits().max_kpa);
                              })
-      .def_property_readonly("length_at_rest_mm", [](const PyRig& r) { return r.rig->length_at_rest_mm(); })
+      .def_property_readonly("length_at_rest_mm",
+                             [](const PyRig& r) { return r.rig->length_at_rest_mm(); })
       .def_property_readonly("description", [](const PyRig& r) { return r.rig->Describe(); })
       .def_property_readonly("elapsed_s", [](const PyRig& r) { return r.rig->ElapsedSeconds(); })
-      .def("command",
-           [](PyRig& r, const py::object& p) {
-             const Vec3 v = One(p, "pressures");
-             Locked(r, [&] { r.rig->SetPressures(v); return 0; });
-           },
-           py::arg("pressures"))
+      .def(
+          "command",
+          [](PyRig& r, const py::object& p) {
+            const Vec3 v = One(p, "pressures");
+            Locked(r, [&] {
+              r.rig->SetPressures(v);
+              return 0;
+            });
+          },
+          py::arg("pressures"))
       .def("measure", [](PyRig& r) { return Vec(Locked(r, [&] { return r.rig->MeasureTip(); })); })
-      .def("read_pressures", [](PyRig& r) { return Vec(Locked(r, [&] { return r.rig->ReadPressures(); })); })
-      .def("vent", [](PyRig& r) { Locked(r, [&] { r.rig->Vent(); return 0; }); })
-      .def("equilibrium_tip",
-           [](PyRig& r, const py::object& p) {
-             const Vec3 v = One(p, "pressures");
-             SimRig& sim = RequireSim(r, "equilibrium_tip");
-             return Vec(Locked(r, [&] { return sim.EquilibriumTip(v); }));
-           },
-           py::arg("pressures"))
+      .def("read_pressures",
+           [](PyRig& r) { return Vec(Locked(r, [&] { return r.rig->ReadPressures(); })); })
+      .def("vent",
+           [](PyRig& r) {
+             Locked(r, [&] {
+               r.rig->Vent();
+               return 0;
+             });
+           })
+      .def(
+          "equilibrium_tip",
+          [](PyRig& r, const py::object& p) {
+            const Vec3 v = One(p, "pressures");
+            SimRig& sim = RequireSim(r, "equilibrium_tip");
+            return Vec(Locked(r, [&] { return sim.EquilibriumTip(v); }));
+          },
+          py::arg("pressures"))
       .def("collect_grid", &GridOn, py::arg("levels"), py::arg("level_count"), py::arg("repeats"))
       .def("collect_elongation", &ElongationOn, py::arg("step_kpa"), py::arg("repeats"))
       .def("figure8", &Figure8Targets, py::arg("waypoints") = 41, py::arg("half_width_x") = nan,
            py::arg("half_width_y") = nan, py::arg("centre_x") = nan, py::arg("centre_y") = nan,
            py::arg("fill") = Figure8Options{}.workspace_fill, py::arg("mean_pressure") = nan,
            py::arg("margin") = Figure8Options{}.margin_pct);
-  m.def("drive", &DriveRun, py::arg("model"), py::arg("targets"), py::arg("rig"), py::arg("measurements"),
-        py::arg("out"));
+  m.def("drive", &DriveRun, py::arg("model"), py::arg("targets"), py::arg("rig"),
+        py::arg("measurements"), py::arg("out"));
   m.def("study_paper", &StudyPaper, py::arg("out"), py::arg("options"));
   m.def("sweep", &Sweep, py::arg("kind"), py::arg("data"), py::arg("seed"), py::arg("threads"),
         py::arg("options"));

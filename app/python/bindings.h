@@ -3,6 +3,9 @@
 // Private to app/python/.
 #pragma once
 
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -11,9 +14,6 @@
 #include <thread>
 #include <utility>
 #include <vector>
-
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
 
 #include "core/dataset.h"
 #include "core/types.h"

@@ -24,8 +24,10 @@ void CheckRows(const InArray& a, const std::string& what) {
   const py::ssize_t n = one_row ? 1 : a.shape(0);
   const double* data = a.data();
   for (py::ssize_t i = 0; i < n; ++i) {
-    if (!std::isfinite(data[3 * i]) || !std::isfinite(data[3 * i + 1]) || !std::isfinite(data[3 * i + 2])) {
-      throw InputError(what + ": row " + std::to_string(i) + " is not finite (DATA.md: every value is)");
+    if (!std::isfinite(data[3 * i]) || !std::isfinite(data[3 * i + 1]) ||
+        !std::isfinite(data[3 * i + 2])) {
+      throw InputError(what + ": row " + std::to_string(i) +
+                       " is not finite (DATA.md: every value is)");
     }
   }
 }
@@ -41,7 +43,9 @@ std::vector<Vec3> ToVec3s(const InArray& a, const std::string& what) {
 
 InArray AsArray(const py::handle& obj, const std::string& what) {
   InArray a = InArray::ensure(obj);
-  if (!a) throw InputError(what + ": expected an (N, 3) array of float, got " + std::string(py::repr(obj)));
+  if (!a)
+    throw InputError(what + ": expected an (N, 3) array of float, got " +
+                     std::string(py::repr(obj)));
   return a;
 }
 
@@ -56,13 +60,15 @@ py::array_t<double> FromVec3s(const std::vector<Vec3>& rows) {
 
 py::array_t<double> FromDoubles(const std::vector<double>& values) {
   py::array_t<double> out(static_cast<py::ssize_t>(values.size()));
-  if (!values.empty()) std::memcpy(out.mutable_data(), values.data(), values.size() * sizeof(double));
+  if (!values.empty())
+    std::memcpy(out.mutable_data(), values.data(), values.size() * sizeof(double));
   return out;
 }
 
 py::array StatusArray(const std::vector<PredictionStatus>& status) {
   constexpr std::size_t kWidth = 11;  // "unreachable"
-  py::array out(py::dtype("<U11"), std::vector<py::ssize_t>{static_cast<py::ssize_t>(status.size())});
+  py::array out(py::dtype("<U11"),
+                std::vector<py::ssize_t>{static_cast<py::ssize_t>(status.size())});
   auto* data = static_cast<char32_t*>(out.mutable_data());
   std::memset(data, 0, status.size() * kWidth * sizeof(char32_t));
   for (std::size_t i = 0; i < status.size(); ++i) {
