@@ -6,6 +6,10 @@ option(SOFTIK_WERROR "Treat compiler warnings as errors" OFF)
 option(SOFTIK_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SOFTIK_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SOFTIK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SOFTIK_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; the libraries get fuzzer coverage, ASan and UBSan)" OFF)
+if(SOFTIK_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SOFTIK_FUZZ needs clang (libFuzzer): configure with the fuzz preset (clang++-14)")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(SoftikTargets)
@@ -48,6 +52,11 @@ if(SOFTIK_BUILD_BENCH)
   else()
     message(STATUS "benchmarks not built: Google Benchmark not found (scripts/setup installs it)")
   endif()
+endif()
+
+# The libFuzzer harnesses (scripts/fuzz runs them).
+if(SOFTIK_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installable package: find_package(softik) gives softik::core, softik::models, ...

@@ -13,6 +13,13 @@ function(softik_target_defaults target)
       -fno-sanitize-recover=undefined)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
+  # The fuzz build (tests/fuzz): coverage instrumentation for libFuzzer and
+  # the sanitizers in every library; only the harnesses link the fuzzer's main.
+  if(SOFTIK_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
 endfunction()
 
 # softik_library(<folder> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
