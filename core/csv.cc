@@ -230,7 +230,15 @@ std::string FormatDouble(double value) {
 
 CsvWriter::CsvWriter(std::vector<std::string> header) : header_(std::move(header)) {}
 
-void CsvWriter::Comment(const std::string& text) { comments_.push_back(text); }
+void CsvWriter::Comment(const std::string& text) {
+  // A line break would end the comment and start a row: it becomes a space,
+  // so every file written reads back.
+  std::string line = text;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  comments_.push_back(std::move(line));
+}
 
 CsvWriter& CsvWriter::Add(double value) { return Add(std::string_view(FormatDouble(value))); }
 

@@ -201,6 +201,12 @@ CameraSetup ReadCameras(const std::string& path) {
     }
   } catch (const cv::Exception& e) {
     throw FileError(path, 0, 0, "cannot parse the cameras file: " + std::string(e.err));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception&) {
+    // OpenCV's YAML parser throws std::length_error and the like on some
+    // malformed documents.
+    throw FileError(path, 0, 0, "cannot parse the cameras file (malformed YAML)");
   }
   std::string why;
   if (!setup.IsValid(&why)) throw FileError(path, 0, 0, why);

@@ -1,5 +1,6 @@
 #include "hw/protocol.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -39,12 +40,17 @@ std::string_view ToString(Verb verb) {
 
 std::optional<SetPoint> SetPoint::Make(const Vec3& p_kpa, const PressureLimits& limits) {
   if (!limits.IsValid(nullptr) || !limits.Contains(p_kpa)) return std::nullopt;
-  // The integer milli-kPa range inside the limits.
-  const auto lo = static_cast<std::int64_t>(std::ceil(limits.min_kpa * 1000.0 - 1e-6));
-  const auto hi = static_cast<std::int64_t>(std::floor(limits.max_kpa * 1000.0 + 1e-6));
+  // The integer milli-kPa range inside the limits, cut to what a double
+  // converts to an int64 exactly (limits far beyond any rig's are valid).
+  constexpr double kMaxMilli = 9e15;
+  const double lo_milli = std::clamp(std::ceil(limits.min_kpa * 1000.0 - 1e-6), -kMaxMilli, kMaxMilli);
+  const double hi_milli = std::clamp(std::floor(limits.max_kpa * 1000.0 + 1e-6), -kMaxMilli, kMaxMilli);
+  const auto lo = static_cast<std::int64_t>(lo_milli);
+  const auto hi = static_cast<std::int64_t>(hi_milli);
   if (lo > hi) return std::nullopt;
   SetPoint sp;
   for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(p_kpa[i] * 1000.0) <= kMaxMilli)) return std::nullopt;
     std::int64_t m = std::llround(p_kpa[i] * 1000.0);
     if (m > hi) m = hi;
     if (m < lo) m = lo;

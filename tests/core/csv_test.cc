@@ -106,5 +106,18 @@ TEST(CsvWriter, WritesCommentsHeaderRowsAndChecksFieldCounts) {
   EXPECT_THROW(w.EndRow(), Error);
 }
 
+// Found by fuzzing (tests/fuzz/fuzz_tracker): a comment holding a line break,
+// e.g. a Tracker track name with a lone CR, made a file that did not read back.
+TEST(CsvWriter, ACommentWithLineBreaksStaysOneCommentLine) {
+  CsvWriter w({"a"});
+  w.Comment("track 'tip\rx,y\nz'");
+  w.Add(1.0);
+  w.EndRow();
+  EXPECT_EQ(w.str(), "# track 'tip x,y z'\na\n1\n");
+  const CsvTable t = CsvTable::Parse("f.csv", w.str());
+  EXPECT_EQ(t.comments(), std::vector<std::string>{"track 'tip x,y z'"});
+  ASSERT_EQ(t.rows().size(), 1u);
+}
+
 }  // namespace
 }  // namespace softik

@@ -16,7 +16,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace softik;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  const std::string& path = fuzz::ScratchFile(text, "cameras.yml");
+  const std::string path = fuzz::ScratchFile(text, "cameras.yml");
   fuzz::ExpectInputErrorsOnly([&] {
     const CameraSetup setup = ReadCameras(path);
     std::string why;

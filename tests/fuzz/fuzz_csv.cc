@@ -29,11 +29,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
   });
-  const std::string& path = fuzz::ScratchFile(text, "samples.csv");
+  const std::string path = fuzz::ScratchFile(text, "samples.csv");
   fuzz::ExpectInputErrorsOnly([&] {
     const SampleFile samples = ReadSamples(path);
     const std::string once = FormatSamples(samples);
-    const std::string& again_path = fuzz::ScratchFile(once, "samples.csv");
+    const std::string again_path = fuzz::ScratchFile(once, "samples.csv");
     std::string twice;
     try {
       twice = FormatSamples(ReadSamples(again_path));

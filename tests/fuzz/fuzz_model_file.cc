@@ -15,7 +15,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace softik;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  const std::string& path = fuzz::ScratchFile(text, "model.json");
+  const std::string path = fuzz::ScratchFile(text, "model.json");
   fuzz::ExpectInputErrorsOnly([&] {
     const LoadedModel loaded = LoadModel(path);
     const InverseModel& model = *loaded.model;

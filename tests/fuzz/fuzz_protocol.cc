@@ -46,7 +46,11 @@ void CheckLine(std::string_view line) {
   protocol::Reply r;
   why.clear();
   if (protocol::DecodeReply(line, &r, &why)) {
-    if (r.verb.empty()) fuzz::Fail("a reply without a verb");
+    if (r.kind != protocol::Reply::Kind::kErr && r.verb.empty()) fuzz::Fail("a reply without a verb");
+    if (r.kind == protocol::Reply::Kind::kErr) {
+      const bool known = r.raw_code >= 1 && r.raw_code <= 7;
+      if (static_cast<int>(r.code) != (known ? r.raw_code : 2)) fuzz::Fail("an error code that is not the one received");
+    }
     std::vector<double> numbers;
     if (protocol::ReplyNumbers(r, 0, &numbers)) {
       for (double v : numbers) {

@@ -6,23 +6,41 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/error.h"
 
 namespace softik::fuzz {
 
-// A file of this process's own (in $TMPDIR or /tmp) holding `bytes`, named
-// with `suffix` ("cameras.yml"); the same path on every call.
-inline const std::string& ScratchFile(std::string_view bytes, const char* suffix) {
-  static const std::string path = [&] {
-    const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/softik_fuzz_" + std::to_string(getpid()) +
-           "_" + suffix;
-  }();
+// The directory of the scratch files: $TMPDIR, else /dev/shm (memory, so
+// the fsync of atomic writes costs nothing), else /tmp.
+inline std::string ScratchDir() {
+  const char* dir = std::getenv("TMPDIR");
+  if (dir && *dir) return dir;
+  return access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+}
+
+// A file of this process's own holding `bytes`, named with `suffix`
+// ("cameras.yml"); the same path for the same suffix on every call. The old
+// file is removed first: truncating one in place makes ext4 flush it.
+inline std::string ScratchFile(std::string_view bytes, const char* suffix) {
+  const std::string path =
+      ScratchDir() + "/softik_fuzz_" + std::to_string(getpid()) + "_" + suffix;
+  static std::vector<std::string> made;
+  if (std::find(made.begin(), made.end(), path) == made.end()) {
+    if (made.empty()) {
+      std::atexit([] {
+        for (const std::string& p : made) std::remove(p.c_str());
+      });
+    }
+    made.push_back(path);
+  }
+  std::remove(path.c_str());
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) {
     std::perror(path.c_str());

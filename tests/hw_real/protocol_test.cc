@@ -58,6 +58,21 @@ TEST(SetPoint, ExistsOnlyWithinTheLimits) {
   EXPECT_EQ(SetPoint::Make(Vec3(200, 0, 0), limits)->milli_kpa()[0], 200000);
 }
 
+// Found by fuzzing (tests/fuzz/fuzz_protocol): limits beyond the int64
+// milli-kPa range overflowed a conversion (undefined behaviour), which on
+// x86 refused every pressure within them.
+TEST(SetPoint, LimitsBeyondTheWireRangeStillGiveExactSetPoints) {
+  const PressureLimits huge{0, 7.4e97};
+  const auto sp = SetPoint::Make(Vec3(0, 40, 120.5), huge);
+  ASSERT_TRUE(sp);
+  EXPECT_EQ(sp->milli_kpa(), (std::array<std::int64_t, 3>{0, 40000, 120500}));
+  const auto low = SetPoint::Make(Vec3(-1, -2, -3), PressureLimits{-1e300, 0});
+  ASSERT_TRUE(low);
+  EXPECT_EQ(low->milli_kpa()[2], -3000);
+  // A pressure the wire's integers cannot carry is refused, not altered.
+  EXPECT_FALSE(SetPoint::Make(Vec3(1e20, 0, 0), huge));
+}
+
 TEST(SetPoint, RoundsInwardsAtALimitThatIsNotOnTheGrid) {
   const PressureLimits limits{-0.0004, 199.9996};
   const auto sp = SetPoint::Make(Vec3(199.9996, -0.0004, 100.00049), limits);

@@ -228,6 +228,20 @@ TEST(Cameras, FileRoundTripAndErrors) {
   EXPECT_THROW(ReadCameras(dir / "absent.yml"), Error);
 }
 
+// Found by fuzzing (tests/fuzz/fuzz_cameras): OpenCV's parser throws
+// std::length_error on this document; it is an input error naming the file.
+TEST(Cameras, AMalformedYamlThatOpenCvThrowsOnIsAnInputError) {
+  ScratchDir dir;
+  WriteText(dir / "torn.yml", "%YAML:1.\n r:c\n :");
+  try {
+    ReadCameras(dir / "torn.yml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("torn.yml"), std::string::npos) << e.what();
+  }
+}
+
 // Renders a checkerboard (cols x rows inner corners) lying at `rig_from_board`
 // (x along rows, y along columns, origin at the first inner corner).
 cv::Mat RenderBoard(const CameraModel& cam, const Mat3& r, const Vec3& origin, int cols, int rows,

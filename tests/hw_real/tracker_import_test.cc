@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "core/csv.h"
+#include "core/dataset.h"
 #include "core/error.h"
 #include "test_util.h"
 
@@ -119,6 +121,22 @@ TEST(TrackerImport, MergesByRow) {
   EXPECT_THROW(MergeTrackerViews({a, b}, sched, o), Error);  // counts differ
   o.match = TrackerImportOptions::Match::kTime;
   EXPECT_THROW(MergeTrackerViews({a, b}, sched, o), Error);  // no t column
+}
+
+// Found by fuzzing (tests/fuzz/fuzz_tracker): a track name with a lone CR
+// (a line break to the samples reader) went into a comment of the merged
+// samples, which then did not read back.
+TEST(TrackerImport, ATrackNameWithALoneCrStillWritesReadableSamples) {
+  TrackerView a{ParseTrackerTable("a.txt", "tip\r,x\nx,y\n1,2\n"), ParseViewAxes("x,z")};
+  TrackerView b{ParseTrackerTable("b.txt", "B\nx,y\n5,6\n"), ParseViewAxes("y,z")};
+  EXPECT_EQ(a.table.track_name, "tip\r,x");
+  TrackerImportOptions o;
+  o.match = TrackerImportOptions::Match::kRow;
+  const SampleFile s = MergeTrackerViews({a, b}, std::vector<ScheduleRow>(1), o);
+  const CsvTable back = CsvTable::Parse("samples.csv", FormatSamples(s));
+  ASSERT_EQ(back.rows().size(), 1u);
+  EXPECT_EQ(back.comments().size(), s.comments.size());
+  EXPECT_EQ(back.Number(back.rows()[0], back.Require("x_mm")), 1.0);
 }
 
 }  // namespace
