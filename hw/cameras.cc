@@ -16,6 +16,9 @@
 namespace softik {
 namespace {
 
+// The most distortion coefficients a camera has (CameraModel::IsValid).
+constexpr int kMaxDistortion = 8;
+
 cv::Mat ToCv(const Mat3& m) {
   cv::Mat out;
   cv::eigen2cv(m, out);
@@ -146,9 +149,36 @@ CameraSetup ReadCameras(const std::string& path) {
       if (n.empty()) throw FileError(path, 0, 0, std::string("missing key '") + key + "'");
       return n;
     };
-    auto matrix = [&](const cv::FileNode& parent, const char* key, int rows, int cols) {
+    // OpenCV allocates a matrix's declared size before it reads the data, so
+    // a few bytes could ask for gigabytes ("rows: x" reads as INT_MAX): the
+    // size, read as OpenCV reads it, is checked first.
+    auto declared_elements = [](const cv::FileNode& n) {
+      if (!n.isMap()) return 0.0;
+      const cv::FileNode sizes = n["sizes"];
+      if (sizes.empty()) {
+        return static_cast<double>(static_cast<int>(n["rows"])) * static_cast<int>(n["cols"]);
+      }
+      double count = 1;
+      if (sizes.isSeq()) {
+        for (const cv::FileNode& s : sizes) count *= static_cast<int>(s);
+      } else {
+        count = static_cast<int>(sizes);
+      }
+      return count;
+    };
+    auto read_mat = [&](const cv::FileNode& parent, const char* key, int max_elements,
+                        const std::string& what) {
+      const cv::FileNode n = need(parent, key);
+      if (!(std::abs(declared_elements(n)) <= max_elements)) {
+        throw FileError(path, 0, 0, std::string("'") + key + "' must be " + what);
+      }
       cv::Mat m;
-      need(parent, key) >> m;
+      n >> m;
+      return m;
+    };
+    auto matrix = [&](const cv::FileNode& parent, const char* key, int rows, int cols) {
+      cv::Mat m = read_mat(parent, key, rows * cols,
+                           "a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix");
       if (m.rows * m.cols != rows * cols || m.channels() != 1) {
         throw FileError(path, 0, 0, std::string("'") + key + "' must be a " +
                                         std::to_string(rows) + "x" + std::to_string(cols) +
@@ -166,8 +196,8 @@ CameraSetup ReadCameras(const std::string& path) {
       cv::cv2eigen(matrix(node, "camera_matrix", 3, 3), c.camera_matrix);
       cv::cv2eigen(matrix(node, "rotation", 3, 3), c.rotation);
       cv::cv2eigen(matrix(node, "translation_mm", 3, 1), c.translation_mm);
-      cv::Mat d;
-      need(node, "distortion") >> d;
+      cv::Mat d = read_mat(node, "distortion", kMaxDistortion,
+                           "at most " + std::to_string(kMaxDistortion) + " coefficients");
       d.convertTo(d, CV_64F);
       c.distortion.assign(d.begin<double>(), d.end<double>());
     }

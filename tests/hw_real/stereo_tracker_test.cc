@@ -228,6 +228,43 @@ TEST(Cameras, FileRoundTripAndErrors) {
   EXPECT_THROW(ReadCameras(dir / "absent.yml"), Error);
 }
 
+// Found by fuzzing (tests/fuzz/fuzz_cameras): "rows:`1" makes OpenCV read
+// rows as INT_MAX and allocate 48 GB for camera_a's camera matrix before
+// it reads the data; the declared size is refused first.
+TEST(Cameras, AMatrixDeclaringAHugeSizeIsRefusedBeforeItIsAllocated) {
+  ScratchDir dir;
+  WriteCameras(dir / "cameras.yml", RigCameras());
+  std::string text = ReadText(dir / "cameras.yml");
+  const auto at = text.find("rows: 3");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 7, "rows:`1");
+  WriteText(dir / "huge.yml", text);
+  try {
+    ReadCameras(dir / "huge.yml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("huge.yml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'camera_matrix' must be a 3x3 matrix"), std::string::npos)
+        << e.what();
+  }
+  for (const char* nd : {"!!opencv-nd-matrix\n      sizes: [ 100000, 100000 ]\n      dt: d\n      data: [ 1. ]",
+                         "!!opencv-nd-matrix\n      sizes: 2000000000\n      dt: d\n      data: [ 1. ]"}) {
+    std::string t = ReadText(dir / "cameras.yml");
+    const auto key = t.find("distortion:");
+    const auto end = t.find("rotation:", key);
+    t.replace(key, end - key, std::string("distortion: ") + nd + "\n   ");
+    WriteText(dir / "nd.yml", t);
+    try {
+      ReadCameras(dir / "nd.yml");
+      FAIL() << nd;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("'distortion' must be at most 8 coefficients"),
+                std::string::npos) << e.what();
+    }
+  }
+}
+
 // Found by fuzzing (tests/fuzz/fuzz_cameras): OpenCV's parser throws
 // std::length_error on this document; it is an input error naming the file.
 TEST(Cameras, AMalformedYamlThatOpenCvThrowsOnIsAnInputError) {
