@@ -19,6 +19,40 @@ namespace {
 // The most distortion coefficients a camera has (CameraModel::IsValid).
 constexpr int kMaxDistortion = 8;
 
+// OpenCV's FileStorage parsers loop forever on some malformed documents
+// (fuzz_cameras found "%YAML:1.\n-----0\n----\nv"). A cameras file is one
+// YAML document of text, as WriteCameras writes it: anything else (another
+// format, control characters, a second document) is refused before OpenCV
+// reads it.
+void CheckCamerasText(const std::string& path, const std::string& text) {
+  if (text.rfind("%YAML", 0) != 0) {
+    throw FileError(path, 1, 1, "not a cameras file (a YAML document starting with %YAML:1.0)");
+  }
+  int line = 1, col = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      col = 1;
+      continue;
+    }
+    if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+      throw FileError(path, line, col, "not a cameras file (a control character)");
+    }
+    if (col == 1 && (text.compare(i, 3, "---") == 0 || text.compare(i, 3, "...") == 0)) {
+      // Only line 2 may be a document marker, and then exactly "---".
+      const std::size_t end = std::min(text.find('\n', i), text.size());
+      const bool start_marker =
+          line == 2 && text.compare(i, 3, "---") == 0 &&
+          text.find_first_not_of(" \t\r", i + 3) >= end;
+      if (!start_marker) {
+        throw FileError(path, line, 1, "a second YAML document: a cameras file holds one");
+      }
+    }
+    ++col;
+  }
+}
+
 cv::Mat ToCv(const Mat3& m) {
   cv::Mat out;
   cv::eigen2cv(m, out);
@@ -140,6 +174,7 @@ void WriteCameras(const std::string& path, const CameraSetup& setup) {
 
 CameraSetup ReadCameras(const std::string& path) {
   const std::string text = ReadFileOrThrow(path);
+  CheckCamerasText(path, text);
   CameraSetup setup;
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);

@@ -265,6 +265,29 @@ TEST(Cameras, AMatrixDeclaringAHugeSizeIsRefusedBeforeItIsAllocated) {
   }
 }
 
+// Found by fuzzing (tests/fuzz/fuzz_cameras): OpenCV's YAML parser never
+// returns on the first two documents; a cameras file is one YAML document of
+// text, so it and the others are refused, naming the line.
+TEST(Cameras, DocumentsOpenCvMightNotFinishAreRefusedFirst) {
+  ScratchDir dir;
+  const std::pair<std::string, std::string> cases[] = {
+      {std::string("%YAML:1.\n-----0\n----\nv"), ":3:1: a second YAML document"},
+      {std::string("%YAML:1.\n----m\n' ,-\n'"), ":2:1: a second YAML document"},
+      {std::string("%YAML:1.0\n---\nversion: 1\n...\n"), ":4:1: a second YAML document"},
+      {std::string("%YAML:1.0\n---\nversion: 1\0 x\n", 28), ":3:11: not a cameras file (a control character)"},
+      {std::string("{\"camera_a\": 1}"), ":1:1: not a cameras file"}};
+  for (const auto& [text, why] : cases) {
+    WriteText(dir / "bad.yml", text);
+    try {
+      ReadCameras(dir / "bad.yml");
+      FAIL() << text;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.exit_status(), 2);
+      EXPECT_NE(std::string(e.what()).find("bad.yml" + why), std::string::npos) << e.what();
+    }
+  }
+}
+
 // Found by fuzzing (tests/fuzz/fuzz_cameras): OpenCV's parser throws
 // std::length_error on this document; it is an input error naming the file.
 TEST(Cameras, AMalformedYamlThatOpenCvThrowsOnIsAnInputError) {
