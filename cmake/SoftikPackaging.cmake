@@ -2,7 +2,8 @@
 # Depends come from the installed ELF files (dpkg-shlibdeps) plus the
 # programs softik runs; Recommends are the -dev packages that own the
 # configuration files find_package(softik) looks up (dpkg -S), so that a
-# consumer project builds after installing them.
+# consumer project builds after installing them, and python3 with numpy for
+# the Python module when it is built.
 
 # softik(1), made from the executable's --help texts.
 set(softik_man ${PROJECT_BINARY_DIR}/man/softik.1)
@@ -34,6 +35,10 @@ execute_process(COMMAND dpkg-query -S /usr/include/nlopt.hpp OUTPUT_VARIABLE own
 if(rc EQUAL 0)
   string(REGEX REPLACE ":.*" "" owner "${owner}")
   list(APPEND recommends ${owner})
+endif()
+# The Python module (import softik) runs on Debian's python3 with numpy.
+if(TARGET softik_python)
+  list(APPEND recommends python3 python3-numpy)
 endif()
 list(REMOVE_DUPLICATES recommends)
 list(JOIN recommends ", " recommends)
