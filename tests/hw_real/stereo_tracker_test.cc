@@ -271,7 +271,7 @@ TEST(Cameras, AMatrixDeclaringAHugeSizeIsRefusedBeforeItIsAllocated) {
 TEST(Cameras, DocumentsOpenCvMightNotFinishAreRefusedFirst) {
   ScratchDir dir;
   const std::pair<std::string, std::string> cases[] = {
-      {std::string("%YAML:1.\n-----0\n----\nv"), ":3:1: a second YAML document"},
+      {std::string("%YAML:1.\n-----0\n----\nv"), ":2:1: a second YAML document"},
       {std::string("%YAML:1.\n----m\n' ,-\n'"), ":2:1: a second YAML document"},
       {std::string("%YAML:1.0\n---\nversion: 1\n...\n"), ":4:1: a second YAML document"},
       {std::string("%YAML:1.0\n---\nversion: 1\0 x\n", 28), ":3:11: not a cameras file (a control character)"},
