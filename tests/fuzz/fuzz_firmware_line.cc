@@ -7,7 +7,8 @@
 // sends, one millisecond apart, with a Tick after every line and a silence
 // of 300 ms at the end (the watchdog).
 // Properties: no valve is ever written outside the limits; every request
-// line gets exactly one reply; every line the firmware sends is at most 100
+// line gets exactly one reply (OK or ERR; events, sequence number 0, come
+// besides); every line the firmware sends is at most 100
 // characters and decodes with the host's decoder (hw/protocol.h); whenever
 // the controller is not active its valves are vented.
 #include <cstddef>
@@ -50,12 +51,19 @@ class FuzzHal : public softik_fw::Hal {
     if (!softik::protocol::DecodeReply(text + "\n", &r, &why)) {
       Fail("the host cannot decode a sent line (" + why + "): " + text);
     }
-    ++sent;
+    // An event (a trip, a sensor fault) is unsolicited: it is no reply.
+    if (r.kind == softik::protocol::Reply::Kind::kEvent) {
+      if (r.seq != 0) Fail("an event with a sequence number: " + text);
+      ++events;
+    } else {
+      ++sent;
+    }
   }
 
   int32_t valve[softik_fw::kChambers] = {0, 0, 0};
   int32_t offset[softik_fw::kChambers] = {0, 0, 0};
-  int sent = 0;
+  int sent = 0;    // replies (OK, ERR)
+  int events = 0;  // EVT lines
 
  private:
   softik_fw::Config config_;

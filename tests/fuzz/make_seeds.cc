@@ -210,6 +210,11 @@ void FirmwareSeeds() {
   }
   Seed("firmware_line", "session_crc", "\x01" + calm + session);
   Seed("firmware_line", "session_trip", "\x01" + hot + "1 SET 100 100 100\n2 PING\n3 VENT\n4 PING\n");
+  // Chamber 2's sensor reads 170 kPa below its valve: below 0.5 V at 0 kPa,
+  // the sensor fault, whose EVT comes with the SET's reply (found by
+  // fuzz_firmware_line, which counted the event as a second reply).
+  Seed("firmware_line", "session_sensor_fault",
+       "\x01" + std::string("\x80\x2B\x80") + "1 SET 100 100 100\n2 PING\n3 VENT\n4 PING\n");
   Seed("firmware_line", "session_raised_limits", "\x03" + calm + session);
   std::string md;
   for (const std::string& line : ProtocolMdLines(true)) md += line + "\n";
