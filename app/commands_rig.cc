@@ -79,6 +79,10 @@ struct CalibrateArgs {
   std::string source_a = "0", source_b = "1";
   double length_at_rest_mm = 0.0;
   bool reverse_a = false;
+  bool unpaired = false;
+  std::vector<std::string> held_out;
+  double max_board_error_mm = 2.0;
+  double max_stereo_rms_px = 1.0;
   bool json = false;
 };
 
@@ -89,10 +93,25 @@ void RegisterCameras(CLI::App& app) {
   auto c = std::make_shared<CalibrateArgs>();
   CLI::App* cal = cameras->add_subcommand(
       "calibrate", "calibrate both cameras from checkerboard images and write cameras.yml");
-  cal->add_option("--images-a", c->images_a, "camera a's board images (files, or one directory)")
+  cal->add_option("--images-a", c->images_a,
+                  "camera a's board images (files, or one directory); the i-th with camera b's "
+                  "i-th is a stereo pair")
       ->required();
   cal->add_option("--images-b", c->images_b, "camera b's board images (files, or one directory)")
       ->required();
+  cal->add_flag("--unpaired", c->unpaired,
+                "the images are not pairs taken together: the reference pair alone gives the "
+                "cameras' relative pose, and no board is held out");
+  cal->add_option("--held-out", c->held_out,
+                  "A B: a pair kept out of the fit whose board is triangulated as a check "
+                  "(default: the last pair)")
+      ->expected(2);
+  cal->add_option("--max-board-error-mm", c->max_board_error_mm,
+                  "refuse when the held-out board's rows or columns are off by more, mm")
+      ->capture_default_str();
+  cal->add_option("--max-stereo-rms-px", c->max_stereo_rms_px,
+                  "refuse when the stereo reprojection error over the pairs is larger, px")
+      ->capture_default_str();
   cal->add_option("--reference-a", c->reference_a, "camera a's image of the board at its known pose")
       ->required();
   cal->add_option("--reference-b", c->reference_b, "camera b's image of the board at the same pose")
@@ -131,12 +150,28 @@ void RegisterCameras(CLI::App& app) {
     o.x_axis = ParseVec3(c->x_axis, "--board-x-axis");
     o.y_axis = ParseVec3(c->y_axis, "--board-y-axis");
     o.reverse_a = c->reverse_a;
+    o.max_board_error_mm = c->max_board_error_mm;
+    o.max_stereo_rms_px = c->max_stereo_rms_px;
     if (!(c->length_at_rest_mm >= 0)) throw InputError("--length-at-rest-mm must be >= 0");
     CameraCalibrationViews views;
     views.images[0] = ExpandImages(c->images_a, "--images-a");
     views.images[1] = ExpandImages(c->images_b, "--images-b");
     views.reference = {c->reference_a, c->reference_b};
     views.sources = {c->source_a, c->source_b};
+    if (!c->unpaired) {
+      if (views.images[0].size() != views.images[1].size()) {
+        throw InputError("cameras calibrate: --images-a has " + std::to_string(views.images[0].size()) +
+                         " images and --images-b " + std::to_string(views.images[1].size()) +
+                         ": give stereo pairs (the same count, in the same order) or add --unpaired");
+      }
+      for (std::size_t i = 0; i < views.images[0].size(); ++i) {
+        views.pairs.push_back({views.images[0][i], views.images[1][i]});
+      }
+    }
+    if (!c->held_out.empty()) {
+      if (c->unpaired) throw InputError("--held-out: needs paired images (drop --unpaired)");
+      views.held_out = {c->held_out[0], c->held_out[1]};
+    }
     CameraCalibrationSummary s;
     CameraSetup setup = CalibrateCameras(views, o, &s);
     setup.length_at_rest_mm = c->length_at_rest_mm;
@@ -153,6 +188,26 @@ void RegisterCameras(CLI::App& app) {
       for (int i = 0; i < 2; ++i) {
         const Vec3& p = s.centres_mm[static_cast<std::size_t>(i)];
         j[i == 0 ? "centre_a_mm" : "centre_b_mm"] = {p[0], p[1], p[2]};
+      }
+      j["stereo_pairs"] = s.stereo_pairs;
+      j["pairs_skipped"] = s.pairs_skipped;
+      j["stereo_rms_px"] = JsonDouble(s.stereo_rms_px);
+      j["baseline_mm"] = JsonDouble(s.baseline_mm);
+      j["pair_rotation_deg"] = JsonDouble(s.pair_rotation_deg);
+      j["pair_translation_mm"] = JsonDouble(s.pair_translation_mm);
+      j["centre_disagreement_mm"] = JsonDouble(s.centre_disagreement_mm);
+      j["order_by"] = s.order_by;
+      j["reversed_b_pairs"] = s.reversed_b_pairs;
+      if (s.held_out) {
+        j["held_out"] = {{"a", s.held_out_name},
+                         {"row_mm", JsonDouble(s.held_out_row_mm)},
+                         {"board_row_mm", JsonDouble(s.board_row_mm)},
+                         {"col_mm", JsonDouble(s.held_out_col_mm)},
+                         {"board_col_mm", JsonDouble(s.board_col_mm)},
+                         {"error_mm", JsonDouble(s.held_out_error_mm)},
+                         {"reprojection_px", JsonDouble(s.held_out_reprojection_px)}};
+      } else {
+        j["held_out"] = nullptr;
       }
       PrintJson(j);
     } else {

@@ -1,9 +1,12 @@
 #include "hw/cameras.h"
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
+#include <map>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -263,19 +266,44 @@ bool CameraCalibrationOptions::IsValid(std::string* error) const {
       x_axis.normalized().cross(y_axis.normalized()).norm() < 0.5) {
     return fail("board axes must be non-zero and far from parallel");
   }
+  for (double limit : {max_stereo_rms_px, max_pair_rotation_deg, max_pair_translation_pct,
+                       max_board_error_mm, max_centre_disagreement_mm}) {
+    if (!(limit > 0) || !std::isfinite(limit)) return fail("calibration limits must be > 0");
+  }
   return true;
 }
 
 std::string CameraCalibrationSummary::BriefReport() const {
+  std::string out;
   char buf[512];
+  for (std::size_t i = 0; i < 2; ++i) {
+    std::snprintf(buf, sizeof buf,
+                  "camera %s: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n",
+                  i == 0 ? "a" : "b", views_used[i], rms_px[i], reference_rms_px[i], centres_mm[i][0],
+                  centres_mm[i][1], centres_mm[i][2]);
+    out += buf;
+  }
   std::snprintf(buf, sizeof buf,
-                "camera a: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n"
-                "camera b: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n"
+                "stereo: %d pairs (%d skipped), reprojection %.3f px, baseline %.1f mm; pairs within "
+                "%.2f deg and %.2f mm of the fit\n"
+                "camera b's corner order by %s (%d of %d pairs reversed); its reference view places "
+                "it %.2f mm from the fit\n"
                 "reference corners triangulated: rms %.3f mm\n",
-                views_used[0], rms_px[0], reference_rms_px[0], centres_mm[0][0], centres_mm[0][1],
-                centres_mm[0][2], views_used[1], rms_px[1], reference_rms_px[1], centres_mm[1][0],
-                centres_mm[1][1], centres_mm[1][2], stereo_rms_mm);
-  return buf;
+                stereo_pairs, pairs_skipped, stereo_rms_px, baseline_mm, pair_rotation_deg,
+                pair_translation_mm, order_by.c_str(), reversed_b_pairs, stereo_pairs,
+                centre_disagreement_mm, stereo_rms_mm);
+  out += buf;
+  if (held_out) {
+    std::snprintf(buf, sizeof buf,
+                  "held-out pair %s: rows %.2f mm (board %.2f), columns %.2f mm (board %.2f), worst "
+                  "%.2f mm, reprojection %.2f px\n",
+                  held_out_name.c_str(), held_out_row_mm, board_row_mm, held_out_col_mm, board_col_mm,
+                  held_out_error_mm, held_out_reprojection_px);
+  } else {
+    std::snprintf(buf, sizeof buf, "held-out pair: none (give paired views to check the board's geometry)\n");
+  }
+  out += buf;
+  return out;
 }
 
 namespace {
@@ -304,13 +332,202 @@ bool FindCorners(const cv::Mat& gray, const CameraCalibrationOptions& o, std::ve
   return true;
 }
 
+// A board found in one image: its corners in OpenCV's order, and which of
+// the two checker parities of the inner squares is dark (+1: the squares
+// whose row + column is even; -1: odd; 0: undecided).
+struct Detected {
+  std::vector<cv::Point2f> corners;
+  int dark = 0;
+};
+
+// Reads the inner squares' brightness at their centres. Listing the corners
+// from the other end maps square (i, j) to (cols-2-i, rows-2-j), which swaps
+// the parities when cols + rows is odd: `dark` then tells the two orders
+// apart. Undecided when the board is symmetric (cols + rows even), its
+// contrast is below 20 grey levels, or fewer than 90% of the squares agree.
+int DarkParity(const cv::Mat& gray, const std::vector<cv::Point2f>& c, int cols, int rows) {
+  if ((cols + rows) % 2 == 0) return 0;
+  std::array<std::vector<double>, 2> values;  // even, odd
+  for (int j = 0; j + 1 < rows; ++j) {
+    for (int i = 0; i + 1 < cols; ++i) {
+      const cv::Point2f& p00 = c[static_cast<std::size_t>(j * cols + i)];
+      const cv::Point2f& p10 = c[static_cast<std::size_t>(j * cols + i + 1)];
+      const cv::Point2f& p01 = c[static_cast<std::size_t>((j + 1) * cols + i)];
+      const cv::Point2f& p11 = c[static_cast<std::size_t>((j + 1) * cols + i + 1)];
+      const cv::Point2f centre = (p00 + p10 + p01 + p11) * 0.25f;
+      const double side = std::min(cv::norm(p10 - p00), cv::norm(p01 - p00));
+      const int patch_px = std::max(1, static_cast<int>(0.35 * side));
+      cv::Mat patch;
+      cv::getRectSubPix(gray, cv::Size(patch_px, patch_px), centre, patch);
+      values[static_cast<std::size_t>((i + j) % 2)].push_back(cv::mean(patch)[0]);
+    }
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+  };
+  const double even = mean(values[0]), odd = mean(values[1]);
+  if (!(std::abs(even - odd) >= 20)) return 0;
+  const double mid = 0.5 * (even + odd);
+  const int dark = even < odd ? 1 : -1;
+  std::size_t agree = 0;
+  for (double v : values[0]) agree += (dark > 0) == (v < mid) ? 1 : 0;
+  for (double v : values[1]) agree += (dark > 0) == (v > mid) ? 1 : 0;
+  const std::size_t n = values[0].size() + values[1].size();
+  return static_cast<double>(agree) >= 0.9 * static_cast<double>(n) ? dark : 0;
+}
+
+void Reverse(Detected* d) {
+  std::reverse(d->corners.begin(), d->corners.end());
+  d->dark = -d->dark;  // 0 stays 0; a symmetric board never decides
+}
+
+// x_camera = r * x_board + t.
+struct Pose {
+  Mat3 r = Mat3::Identity();
+  Vec3 t = Vec3::Zero();
+};
+
+Pose SolvePose(const std::vector<cv::Point3f>& board, const std::vector<cv::Point2f>& corners,
+               const CameraModel& cam) {
+  cv::Mat rvec, tvec, r;
+  cv::solvePnP(board, corners, ToCv(cam.camera_matrix), DistortionMat(cam), rvec, tvec);
+  cv::Rodrigues(rvec, r);
+  Pose p;
+  cv::cv2eigen(r, p.r);
+  cv::cv2eigen(tvec, p.t);
+  return p;
+}
+
+// Camera b's pose relative to camera a's: x_b = r * x_a + t.
+Pose Relative(const Pose& a, const Pose& b) {
+  Pose rel;
+  rel.r = b.r * a.r.transpose();
+  rel.t = b.t - rel.r * a.t;
+  return rel;
+}
+
+double AngleDeg(const Mat3& r1, const Mat3& r2) {
+  return Eigen::AngleAxisd(r1 * r2.transpose()).angle() * 180.0 / M_PI;
+}
+
+// A stereo pair's boards and the two candidate relative poses (camera b's
+// corners as found, and reversed).
+struct PairView {
+  std::string name;  // camera a's image
+  Detected a, b;
+  std::array<Pose, 2> rel;
+  int colour_flip = -1;  // 0 keep b's order, 1 reverse it, -1 the colours do not decide
+};
+
 }  // namespace
+
+void BoardView::Reverse() {
+  std::reverse(corners.begin(), corners.end());
+  dark = -dark;
+}
+
+BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("cameras calibrate: " + why);
+  BoardViews out;
+  out.sources = views.sources;
+  // The pairs of the fit and the held-out one.
+  std::vector<std::array<std::string, 2>> pairs = views.pairs;
+  std::array<std::string, 2> held = views.held_out;
+  if (held[0].empty() != held[1].empty()) {
+    throw InputError("cameras calibrate: the held-out pair needs an image from each camera");
+  }
+  if (held[0].empty() && !pairs.empty()) {
+    held = pairs.back();
+    pairs.pop_back();
+  }
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                             [&](const std::array<std::string, 2>& p) {
+                               return p == held || p == views.reference;
+                             }),
+              pairs.end());
+  if (!held[0].empty() && held == views.reference) {
+    throw InputError("cameras calibrate: the held-out pair cannot be the reference pair");
+  }
+
+  // Each image is read and searched once per camera.
+  std::array<std::map<std::string, std::optional<BoardView>>, 2> found;
+  std::array<cv::Size, 2> sizes;
+  auto detect = [&](std::size_t cam, const std::string& path) -> const std::optional<BoardView>& {
+    auto it = found[cam].find(path);
+    if (it != found[cam].end()) return it->second;
+    const cv::Mat gray = ReadGray(path, &sizes[cam]);
+    std::optional<BoardView> view;
+    std::vector<cv::Point2f> corners;
+    if (FindCorners(gray, options, &corners)) {
+      view.emplace();
+      view->image = path;
+      for (const cv::Point2f& c : corners) view->corners.emplace_back(c.x, c.y);
+      view->dark = options.use_square_colours ? DarkParity(gray, corners, options.cols, options.rows) : 0;
+    }
+    return found[cam].emplace(path, std::move(view)).first->second;
+  };
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (const std::string& path : views.images[i]) {
+      if (path == held[i]) continue;
+      ++out.images_given[i];
+      if (const std::optional<BoardView>& v = detect(i, path)) out.intrinsics[i].push_back(*v);
+    }
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    out.reference[i] = detect(i, views.reference[i]);
+    if (!out.reference[i]) out.reference_missing[i] = views.reference[i];
+  }
+  for (const auto& p : pairs) {
+    const std::optional<BoardView>& a = detect(0, p[0]);
+    const std::optional<BoardView>& b = detect(1, p[1]);
+    if (a && b) {
+      out.pairs.push_back({*a, *b});
+    } else {
+      ++out.pairs_skipped;
+    }
+  }
+  if (!held[0].empty()) {
+    std::array<BoardView, 2> h;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const std::optional<BoardView>& v = detect(i, held[i]);
+      if (!v) throw FileError(held[i], 0, 0, "the board was not found in this held-out image");
+      h[i] = *v;
+    }
+    out.held_out = h;
+  }
+  for (std::size_t i = 0; i < 2; ++i) out.size_px[i] = {sizes[i].width, sizes[i].height};
+  return out;
+}
 
 CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCalibrationOptions& options,
                              CameraCalibrationSummary* summary) {
+  return CalibrateBoards(FindBoards(views, options), options, summary);
+}
+
+namespace {
+
+Detected FromView(const BoardView& v) {
+  Detected d;
+  for (const Eigen::Vector2d& c : v.corners) {
+    d.corners.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+  }
+  d.dark = v.dark;
+  return d;
+}
+
+}  // namespace
+
+CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOptions& options,
+                            CameraCalibrationSummary* summary) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("cameras calibrate: " + why);
   CameraCalibrationSummary s;
+  s.board_row_mm = (options.cols - 1) * options.square_mm;
+  s.board_col_mm = (options.rows - 1) * options.square_mm;
+  s.pairs_skipped = views.pairs_skipped;
   std::vector<cv::Point3f> board;
   for (int r = 0; r < options.rows; ++r) {
     for (int c = 0; c < options.cols; ++c) {
@@ -318,6 +535,13 @@ CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCa
                          static_cast<float>(r * options.square_mm), 0.f);
     }
   }
+  const std::size_t n_corners = board.size();
+  auto check_count = [&](const BoardView& v) {
+    if (v.corners.size() != n_corners) {
+      throw InputError("cameras calibrate: " + v.image + ": " + std::to_string(v.corners.size()) +
+                       " corners where the board has " + std::to_string(n_corners));
+    }
+  };
   const Vec3 ex = options.x_axis.normalized();
   const Vec3 ey = (options.y_axis - options.y_axis.dot(ex) * ex).normalized();
   Mat3 rig_from_board;
@@ -326,25 +550,23 @@ CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCa
   for (const auto& p : board) board_in_rig.push_back(options.origin_mm + rig_from_board * Vec3(p.x, p.y, 0));
 
   CameraSetup setup;
-  std::array<std::vector<cv::Point2f>, 2> reference;
+  std::array<Detected, 2> reference;
   for (std::size_t i = 0; i < 2; ++i) {
     const char* name = i == 0 ? "a" : "b";
-    cv::Size size;
     std::vector<std::vector<cv::Point3f>> obj;
     std::vector<std::vector<cv::Point2f>> img;
-    for (const std::string& path : views.images[i]) {
-      std::vector<cv::Point2f> corners;
-      if (FindCorners(ReadGray(path, &size), options, &corners)) {
-        obj.push_back(board);
-        img.push_back(corners);
-      }
+    for (const BoardView& v : views.intrinsics[i]) {
+      check_count(v);
+      obj.push_back(board);
+      img.push_back(FromView(v).corners);
     }
     if (obj.size() < 3) {
       throw InputError(std::string("cameras calibrate: camera ") + name + ": the board (" +
                        std::to_string(options.cols) + "x" + std::to_string(options.rows) +
                        " inner corners) was found in " + std::to_string(obj.size()) + " of " +
-                       std::to_string(views.images[i].size()) + " images; at least 3 are needed");
+                       std::to_string(views.images_given[i]) + " images; at least 3 are needed");
     }
+    const cv::Size size(views.size_px[i][0], views.size_px[i][1]);
     cv::Mat k, d;
     std::vector<cv::Mat> rvecs, tvecs;
     s.rms_px[i] = cv::calibrateCamera(obj, img, size, k, d, rvecs, tvecs, cv::CALIB_FIX_K3);
@@ -356,55 +578,294 @@ CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCa
     cv::cv2eigen(k, cam.camera_matrix);
     d.convertTo(d, CV_64F);
     cam.distortion.assign(d.begin<double>(), d.end<double>());
-    if (!FindCorners(ReadGray(views.reference[i], &size), options, &reference[i])) {
-      throw FileError(views.reference[i], 0, 0, "the board was not found in this reference image");
+    if (!views.reference[i]) {
+      throw FileError(views.reference_missing[i], 0, 0, "the board was not found in this reference image");
+    }
+    check_count(*views.reference[i]);
+    reference[i] = FromView(*views.reference[i]);
+  }
+  if (options.reverse_a) Reverse(&reference[0]);
+
+  // The stereo pairs, the reference first; camera a's corners in each are
+  // put in the reference's order where the colours tell (the relative pose
+  // does not depend on it, the pairs' listing does).
+  std::vector<PairView> pv;
+  pv.push_back({views.reference[0]->image, reference[0], reference[1], {}, -1});
+  for (const auto& p : views.pairs) {
+    check_count(p[0]);
+    check_count(p[1]);
+    pv.push_back({p[0].image, FromView(p[0]), FromView(p[1]), {}, -1});
+    if (pv.back().a.dark != 0 && reference[0].dark != 0 && pv.back().a.dark != reference[0].dark) {
+      Reverse(&pv.back().a);
     }
   }
-  if (options.reverse_a) std::reverse(reference[0].begin(), reference[0].end());
-  auto pose = [&](std::size_t i, const std::vector<cv::Point2f>& corners) {
-    CameraModel& cam = setup.cameras[i];
-    cv::Mat rvec, tvec, r;
-    cv::solvePnP(board, corners, ToCv(cam.camera_matrix), DistortionMat(cam), rvec, tvec);
-    cv::Rodrigues(rvec, r);
-    Mat3 cam_from_board;
-    Vec3 t;
-    cv::cv2eigen(r, cam_from_board);
-    cv::cv2eigen(tvec, t);
-    cam.rotation = cam_from_board * rig_from_board.transpose();
-    cam.translation_mm = t - cam.rotation * options.origin_mm;
+  for (PairView& v : pv) {
+    if (v.a.dark != 0 && v.b.dark != 0) v.colour_flip = v.a.dark != v.b.dark ? 1 : 0;
+    const Pose pa = SolvePose(board, v.a.corners, setup.cameras[0]);
+    Detected reversed = v.b;
+    Reverse(&reversed);
+    v.rel[0] = Relative(pa, SolvePose(board, v.b.corners, setup.cameras[1]));
+    v.rel[1] = Relative(pa, SolvePose(board, reversed.corners, setup.cameras[1]));
+  }
+
+  // How far a relative pose is from another, in units of the limits (<= 1: agrees).
+  auto off = [&](const Pose& x, const Pose& anchor, double* deg, double* mm) {
+    *deg = AngleDeg(x.r, anchor.r);
+    *mm = (x.t - anchor.t).norm();
+    const double tol_mm = options.max_pair_translation_pct / 100.0 * anchor.t.norm();
+    return std::max(*deg / options.max_pair_rotation_deg, *mm / std::max(tol_mm, 1e-9));
+  };
+  // Camera b's order in the reference pair fixed to `h`, each other pair's
+  // order is the one whose relative pose is nearer the reference's. True when
+  // all of them agree with it.
+  struct Hypothesis {
+    std::vector<int> flip;
+    bool all_agree = true;
+    std::size_t disagreeing = 0;
+    double worst = 0, worst_deg = 0, worst_mm = 0;
+    std::string worst_name;
+  };
+  auto assume = [&](int h) {
+    Hypothesis hy;
+    hy.flip.assign(pv.size(), 0);
+    hy.flip[0] = h;
+    const Pose& anchor = pv[0].rel[static_cast<std::size_t>(h)];
+    for (std::size_t k = 1; k < pv.size(); ++k) {
+      double deg0, mm0, deg1, mm1;
+      const double d0 = off(pv[k].rel[0], anchor, &deg0, &mm0);
+      const double d1 = off(pv[k].rel[1], anchor, &deg1, &mm1);
+      const int c = d1 < d0 ? 1 : 0;
+      hy.flip[k] = c;
+      const double d = std::min(d0, d1);
+      if (d > 1) {
+        hy.all_agree = false;
+        ++hy.disagreeing;
+      }
+      if (d > hy.worst) {
+        hy.worst = d;
+        hy.worst_deg = c ? deg1 : deg0;
+        hy.worst_mm = c ? mm1 : mm0;
+        hy.worst_name = pv[k].name;
+      }
+    }
+    return hy;
+  };
+  const bool others = pv.size() > 1;
+  const std::array<Hypothesis, 2> hyp{assume(0), assume(1)};
+  const bool any_colour = std::any_of(pv.begin(), pv.end(), [](const PairView& v) { return v.colour_flip >= 0; });
+  std::vector<int> flip;
+  if (others && hyp[0].all_agree != hyp[1].all_agree) {
+    const Hypothesis& h = hyp[hyp[0].all_agree ? 0 : 1];
+    for (std::size_t k = 0; k < pv.size(); ++k) {
+      if (pv[k].colour_flip >= 0 && pv[k].colour_flip != h.flip[k]) {
+        throw InputError("cameras calibrate: camera b's corner order in the pair of " + pv[k].name +
+                         ": the squares' colours and the pairs' relative poses disagree (a board "
+                         "with markings, glare, or pairs not taken together?)");
+      }
+    }
+    flip = h.flip;
+    s.order_by = any_colour ? "square colours and paired poses" : "paired poses";
+  } else if (others && !hyp[0].all_agree && !hyp[1].all_agree) {
+    const Hypothesis& h = hyp[pv[0].colour_flip >= 0 ? pv[0].colour_flip
+                                                     : (hyp[1].disagreeing < hyp[0].disagreeing ? 1 : 0)];
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.2f deg, %.1f mm", h.worst_deg, h.worst_mm);
+    throw InputError("cameras calibrate: the stereo pairs disagree on the cameras' relative pose (" +
+                     std::to_string(h.disagreeing) + " of " + std::to_string(pv.size() - 1) +
+                     " pairs; the pair of " + h.worst_name + " is off by " + buf +
+                     "): did a camera move, or are these not pairs taken together?");
+  } else {
+    // No other pair, or boards at poses too alike to tell the orders apart:
+    // the colours alone decide.
+    if (pv[0].colour_flip < 0) {
+      std::string colour_why =
+          !options.use_square_colours ? "square colours are not used"
+          : (options.cols + options.rows) % 2 == 0
+              ? "a " + std::to_string(options.cols) + "x" + std::to_string(options.rows) +
+                    " board looks the same turned 180 degrees (use one whose cols + rows is odd, "
+                    "such as 9x6)"
+              : "the squares' colours could not be read in the reference pair";
+      throw InputError("cameras calibrate: camera b's corner order is ambiguous: " + colour_why +
+                       (others ? ", and the pairs' relative poses fit both orders (hold the board "
+                                 "at more varied poses)"
+                               : ", and there is no other stereo pair to compare the cameras' "
+                                 "relative pose with (give paired views)"));
+    }
+    flip = others ? hyp[static_cast<std::size_t>(pv[0].colour_flip)].flip : std::vector<int>{pv[0].colour_flip};
+    for (std::size_t k = 0; k < pv.size(); ++k) {
+      if (pv[k].colour_flip >= 0 && pv[k].colour_flip != flip[k]) {
+        throw InputError("cameras calibrate: camera b's corner order in the pair of " + pv[k].name +
+                         ": the squares' colours disagree with the reference pair's");
+      }
+    }
+    s.order_by = "square colours";
+  }
+  for (std::size_t k = 0; k < pv.size(); ++k) {
+    if (flip[k]) {
+      Reverse(&pv[k].b);
+      ++s.reversed_b_pairs;
+    }
+  }
+
+  // The relative pose over all pairs.
+  std::vector<std::vector<cv::Point3f>> obj(pv.size(), board);
+  std::vector<std::vector<cv::Point2f>> img_a, img_b;
+  for (const PairView& v : pv) {
+    img_a.push_back(v.a.corners);
+    img_b.push_back(v.b.corners);
+  }
+  cv::Mat ka = ToCv(setup.cameras[0].camera_matrix), da = DistortionMat(setup.cameras[0]);
+  cv::Mat kb = ToCv(setup.cameras[1].camera_matrix), db = DistortionMat(setup.cameras[1]);
+  cv::Mat r_ba, t_ba, e, f;
+  s.stereo_rms_px = cv::stereoCalibrate(
+      obj, img_a, img_b, ka, da, kb, db, cv::Size(views.size_px[0][0], views.size_px[0][1]), r_ba, t_ba, e, f, cv::CALIB_FIX_INTRINSIC,
+      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-9));
+  s.stereo_pairs = static_cast<int>(pv.size());
+  Pose fit;
+  r_ba.convertTo(r_ba, CV_64F);
+  t_ba.convertTo(t_ba, CV_64F);
+  cv::cv2eigen(r_ba, fit.r);
+  cv::cv2eigen(t_ba, fit.t);
+  s.baseline_mm = fit.t.norm();
+  char num[200];
+  if (!(s.stereo_rms_px <= options.max_stereo_rms_px)) {
+    std::snprintf(num, sizeof num, "%.3f px, limit %.3f px", s.stereo_rms_px, options.max_stereo_rms_px);
+    throw InputError(std::string("cameras calibrate: the stereo reprojection error over the ") +
+                     std::to_string(pv.size()) + " pairs is " + num +
+                     ": blurred or mismatched pairs, or a camera moved");
+  }
+  for (std::size_t k = 0; k < pv.size(); ++k) {
+    double deg, mm;
+    const double d = off(pv[k].rel[static_cast<std::size_t>(flip[k])], fit, &deg, &mm);
+    s.pair_rotation_deg = std::max(s.pair_rotation_deg, deg);
+    s.pair_translation_mm = std::max(s.pair_translation_mm, mm);
+    if (d > 1) {
+      std::snprintf(num, sizeof num, "%.2f deg, %.1f mm (limits %.2f deg, %.1f%% of the %.1f mm baseline)",
+                    deg, mm, options.max_pair_rotation_deg, options.max_pair_translation_pct,
+                    s.baseline_mm);
+      throw InputError("cameras calibrate: the pair of " + pv[k].name +
+                       " disagrees with the stereo fit by " + num +
+                       ": did a camera move, or is it not a pair taken together?");
+    }
+  }
+
+  // Poses in the rig frame: camera a's from the reference view, camera b's
+  // through the stereo fit.
+  {
+    const Pose pa = SolvePose(board, reference[0].corners, setup.cameras[0]);
+    CameraModel& a = setup.cameras[0];
+    a.rotation = pa.r * rig_from_board.transpose();
+    a.translation_mm = pa.t - a.rotation * options.origin_mm;
+    CameraModel& b = setup.cameras[1];
+    b.rotation = fit.r * a.rotation;
+    b.translation_mm = fit.r * a.translation_mm + fit.t;
+    // Orthonormalise against rounding.
+    const Eigen::JacobiSVD<Mat3> svd(b.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    b.rotation = svd.matrixU() * svd.matrixV().transpose();
+  }
+  const std::array<const std::vector<cv::Point2f>*, 2> ref_corners{&pv[0].a.corners, &pv[0].b.corners};
+  for (std::size_t i = 0; i < 2; ++i) {
     double sq = 0;
     for (std::size_t j = 0; j < board.size(); ++j) {
-      sq += (ProjectPoint(cam, board_in_rig[j]) - Eigen::Vector2d(corners[j].x, corners[j].y))
-                .squaredNorm();
+      const cv::Point2f& c = (*ref_corners[i])[j];
+      sq += (ProjectPoint(setup.cameras[i], board_in_rig[j]) - Eigen::Vector2d(c.x, c.y)).squaredNorm();
     }
-    return std::sqrt(sq / static_cast<double>(board.size()));
-  };
-  auto stereo_rms = [&](const std::vector<cv::Point2f>& b) {
+    s.reference_rms_px[i] = std::sqrt(sq / static_cast<double>(board.size()));
+  }
+  {
+    const Pose pb = SolvePose(board, pv[0].b.corners, setup.cameras[1]);
+    const Vec3 own = options.origin_mm + rig_from_board * (-pb.r.transpose() * pb.t);
+    s.centre_disagreement_mm = (own - setup.cameras[1].CentreMm()).norm();
+    if (!(s.centre_disagreement_mm <= options.max_centre_disagreement_mm)) {
+      std::snprintf(num, sizeof num, "%.1f mm from where the stereo fit puts it (limit %.1f mm)",
+                    s.centre_disagreement_mm, options.max_centre_disagreement_mm);
+      throw InputError("cameras calibrate: camera b's reference view places camera b " +
+                       std::string(num) + ": was the board moved between the reference images?");
+    }
+  }
+  {
     double sq = 0;
     for (std::size_t j = 0; j < board.size(); ++j) {
       Vec3 p;
-      if (!Triangulate(setup, Eigen::Vector2d(reference[0][j].x, reference[0][j].y),
-                       Eigen::Vector2d(b[j].x, b[j].y), &p, nullptr)) {
-        return std::numeric_limits<double>::infinity();
+      const cv::Point2f& ca = pv[0].a.corners[j];
+      const cv::Point2f& cb = pv[0].b.corners[j];
+      if (!Triangulate(setup, Eigen::Vector2d(ca.x, ca.y), Eigen::Vector2d(cb.x, cb.y), &p, nullptr)) {
+        throw InputError("cameras calibrate: the reference corners do not triangulate in front of "
+                         "both cameras");
       }
       sq += (p - board_in_rig[j]).squaredNorm();
     }
-    return std::sqrt(sq / static_cast<double>(board.size()));
-  };
-  s.reference_rms_px[0] = pose(0, reference[0]);
-  // findChessboardCorners may list the corners from either end: take camera
-  // b's order that agrees with camera a.
-  std::vector<cv::Point2f> reversed(reference[1].rbegin(), reference[1].rend());
-  s.reference_rms_px[1] = pose(1, reversed);
-  const double rms_reversed = stereo_rms(reversed);
-  const CameraModel b_reversed = setup.cameras[1];
-  s.reference_rms_px[1] = pose(1, reference[1]);
-  s.stereo_rms_mm = stereo_rms(reference[1]);
-  if (rms_reversed < s.stereo_rms_mm) {
-    setup.cameras[1] = b_reversed;
-    s.stereo_rms_mm = rms_reversed;
-    s.reference_rms_px[1] = pose(1, reversed);
+    s.stereo_rms_mm = std::sqrt(sq / static_cast<double>(board.size()));
   }
+
+  // The held-out pair: its corners triangulated, the board's rows and
+  // columns measured.
+  if (views.held_out) {
+    const std::array<Detected, 2> h{FromView((*views.held_out)[0]), FromView((*views.held_out)[1])};
+    const std::string& held_name = (*views.held_out)[0].image;
+    check_count((*views.held_out)[0]);
+    check_count((*views.held_out)[1]);
+    // Camera b's order: the one whose corners meet camera a's.
+    std::array<std::vector<Vec3>, 2> points;
+    std::array<double, 2> rms{std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity()};
+    std::array<double, 2> worst{0, 0};
+    for (std::size_t order = 0; order < 2; ++order) {
+      Detected b = h[1];
+      if (order == 1) Reverse(&b);
+      double sq = 0;
+      bool ok = true;
+      for (std::size_t j = 0; j < board.size() && ok; ++j) {
+        Vec3 p;
+        double px = 0;
+        ok = Triangulate(setup, Eigen::Vector2d(h[0].corners[j].x, h[0].corners[j].y),
+                         Eigen::Vector2d(b.corners[j].x, b.corners[j].y), &p, &px);
+        points[order].push_back(p);
+        sq += px * px;
+        worst[order] = std::max(worst[order], px);
+      }
+      if (ok) rms[order] = std::sqrt(sq / static_cast<double>(board.size()));
+    }
+    const std::size_t order = rms[1] < rms[0] ? 1 : 0;
+    if (!std::isfinite(rms[order])) {
+      throw FileError(held_name, 0, 0, "the held-out pair's corners do not triangulate in front of both cameras");
+    }
+    if (h[0].dark != 0 && h[1].dark != 0 && (h[0].dark != h[1].dark ? 1u : 0u) != order) {
+      throw FileError(held_name, 0, 0,
+                      "held-out pair: the squares' colours and the calibrated cameras disagree on "
+                      "camera b's corner order");
+    }
+    const std::vector<Vec3>& p = points[order];
+    const auto at = [&](int r, int c) { return p[static_cast<std::size_t>(r * options.cols + c)]; };
+    double worst_err = 0, row_sum = 0, col_sum = 0;
+    for (int r = 0; r < options.rows; ++r) {
+      const double len = (at(r, options.cols - 1) - at(r, 0)).norm();
+      row_sum += len;
+      worst_err = std::max(worst_err, std::abs(len - s.board_row_mm));
+    }
+    for (int c = 0; c < options.cols; ++c) {
+      const double len = (at(options.rows - 1, c) - at(0, c)).norm();
+      col_sum += len;
+      worst_err = std::max(worst_err, std::abs(len - s.board_col_mm));
+    }
+    s.held_out = true;
+    s.held_out_name = held_name;
+    s.held_out_row_mm = row_sum / options.rows;
+    s.held_out_col_mm = col_sum / options.cols;
+    s.held_out_error_mm = worst_err;
+    s.held_out_reprojection_px = worst[order];
+    if (!(worst_err <= options.max_board_error_mm)) {
+      std::snprintf(num, sizeof num,
+                    "rows %.2f mm and columns %.2f mm against the board's %.2f and %.2f (worst %.2f "
+                    "mm, limit %.2f mm)",
+                    s.held_out_row_mm, s.held_out_col_mm, s.board_row_mm, s.board_col_mm, worst_err,
+                    options.max_board_error_mm);
+      throw FileError(held_name, 0, 0,
+                      std::string("held-out pair triangulated to ") + num +
+                          ": check --square-mm and the board's flatness, or give more varied views");
+    }
+  }
+
   for (std::size_t i = 0; i < 2; ++i) s.centres_mm[i] = setup.cameras[i].CentreMm();
   if (!setup.IsValid(&why)) throw RuntimeError("cameras calibrate: " + why);
   if (summary) *summary = s;

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,14 @@ bool Triangulate(const CameraSetup& setup, const Eigen::Vector2d& px_a,
 // In the reference views the board's pose in the rig frame is given: its
 // first inner corner at `origin_mm`, corners along a row running along
 // `x_axis`, along a column along `y_axis` (both in the rig frame).
+//
+// OpenCV may list a view's corners from either end of the board (the two
+// orders are a 180-degree turn of the grid, and both fit a view equally
+// well). Camera b's order in each stereo pair is matched to camera a's by
+// two independent means: the squares' colours (a board whose cols + rows is
+// odd, such as 9x6, has a black square at one end and a white one at the
+// other) and the agreement of the two cameras' relative pose across pairs.
+// When they disagree, or neither decides, calibration is refused.
 struct CameraCalibrationOptions {
   int cols = 9;
   int rows = 6;
@@ -87,6 +96,13 @@ struct CameraCalibrationOptions {
   Vec3 x_axis = Vec3::UnitX();
   Vec3 y_axis = Vec3::UnitY();
   bool reverse_a = false;  // camera a's reference corners come out reversed (see README)
+  bool use_square_colours = true;  // false: order pairs by their relative poses alone
+  // Limits beyond which calibration is refused (hw/README_real_rig.md):
+  double max_stereo_rms_px = 1.0;       // stereo reprojection over all paired views
+  double max_pair_rotation_deg = 2.0;   // one pair's relative rotation vs the stereo fit
+  double max_pair_translation_pct = 10.0;  // one pair's relative translation, % of the baseline
+  double max_board_error_mm = 2.0;      // held-out pair: row/column lengths vs the board's
+  double max_centre_disagreement_mm = 10.0;  // camera b's centre: stereo fit vs its reference view
   bool IsValid(std::string* error) const;
 };
 
@@ -94,6 +110,14 @@ struct CameraCalibrationViews {
   std::array<std::vector<std::string>, 2> images;  // per camera: views for the intrinsics
   std::array<std::string, 2> reference;            // per camera: the board at its known pose
   std::array<std::string, 2> sources;              // stored as CameraModel::source
+  // Stereo pairs: the board seen by both cameras at the same time (camera a's
+  // image, camera b's). Pairs whose board one camera misses are skipped. The
+  // reference pair is always one of them.
+  std::vector<std::array<std::string, 2>> pairs;
+  // A pair kept out of the fit (and out of the intrinsics) whose corners are
+  // triangulated to check the board's geometry. Empty: the last of `pairs`
+  // when there are any.
+  std::array<std::string, 2> held_out;
 };
 
 struct CameraCalibrationSummary {
@@ -102,12 +126,66 @@ struct CameraCalibrationSummary {
   std::array<double, 2> reference_rms_px{0, 0};  // reprojection of the reference corners
   double stereo_rms_mm = 0.0;                    // reference corners triangulated vs known
   std::array<Vec3, 2> centres_mm{Vec3::Zero(), Vec3::Zero()};
+  int stereo_pairs = 0;            // pairs in the stereo fit, the reference included
+  int pairs_skipped = 0;           // pairs whose board one camera did not find
+  double stereo_rms_px = 0.0;      // cv::stereoCalibrate's reprojection error over those pairs
+  double baseline_mm = 0.0;        // distance between the camera centres
+  double pair_rotation_deg = 0.0;  // the worst pair's relative rotation vs the fit
+  double pair_translation_mm = 0.0;  // the worst pair's relative translation vs the fit
+  double centre_disagreement_mm = 0.0;  // camera b's centre: fit vs its own reference view
+  int reversed_b_pairs = 0;        // pairs whose camera b corners were reversed to match a
+  std::string order_by;            // what decided camera b's order: "colours and poses", ...
+  bool held_out = false;           // a held-out pair was triangulated
+  std::string held_out_name;       // its camera a image
+  double board_row_mm = 0.0;       // nominal: (cols - 1) * square
+  double board_col_mm = 0.0;       // nominal: (rows - 1) * square
+  double held_out_row_mm = 0.0;    // mean triangulated row length
+  double held_out_col_mm = 0.0;    // mean triangulated column length
+  double held_out_error_mm = 0.0;  // worst |row or column length - nominal|
+  double held_out_reprojection_px = 0.0;  // worst corner's stereo reprojection
   std::string BriefReport() const;
 };
 
-// Calibrates both cameras and their poses in the rig frame. Throws an input
-// Error naming the image when a file cannot be read or has no board, or when
-// fewer than 3 views per camera show it.
+// One camera's view of the board: its inner corners (px) in the order
+// OpenCV listed them, and which checker parity of the inner squares is dark
+// in that order (+1: squares whose row + column is even; -1: odd; 0: not
+// known, as on a board whose cols + rows is even).
+struct BoardView {
+  std::string image;
+  std::vector<Eigen::Vector2d> corners;
+  int dark = 0;
+  void Reverse();  // listed from the other end: corners reversed, dark negated
+};
+
+// The boards found in a CameraCalibrationViews.
+struct BoardViews {
+  std::array<std::vector<BoardView>, 2> intrinsics;  // the images with a board
+  std::array<int, 2> images_given{0, 0};
+  std::array<std::array<int, 2>, 2> size_px{};       // width, height per camera
+  std::array<std::optional<BoardView>, 2> reference;  // empty: no board found
+  std::array<std::string, 2> reference_missing;       // then its image
+  std::vector<std::array<BoardView, 2>> pairs;        // both cameras found the board
+  int pairs_skipped = 0;
+  std::optional<std::array<BoardView, 2>> held_out;
+  std::array<std::string, 2> sources;
+};
+
+// Reads the images and finds the board in them (cv::findChessboardCorners,
+// cornerSubPix, the squares' colours). Throws an input Error naming an image
+// that cannot be read, or a held-out image without the board.
+BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrationOptions& options);
+// The calibration from boards found (CalibrateCameras' second half).
+CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOptions& options,
+                            CameraCalibrationSummary* summary);
+
+// Calibrates both cameras and their poses in the rig frame: each camera's
+// intrinsics from its views, the cameras' relative pose by
+// cv::stereoCalibrate over the paired views, camera a's pose from the
+// reference view. Throws an input Error naming the image when a file cannot
+// be read or has no board, when fewer than 3 views per camera show it, when
+// camera b's corner order stays ambiguous, and when the checks (stereo
+// reprojection, agreement of the pairs, camera b's reference view, the
+// held-out board's geometry) exceed the options' limits.
 CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCalibrationOptions& options,
                              CameraCalibrationSummary* summary);
 

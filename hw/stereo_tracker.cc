@@ -132,9 +132,10 @@ TrackResult StereoTracker::Track(const ImageBgr& a, const ImageBgr& b) const {
   for (std::size_t i = 0; i < 2; ++i) {
     if (r.views[i].status != TrackStatus::kOk) {
       r.status = r.views[i].status;
-      r.message = std::string("camera ") + (i == 0 ? "a" : "b") + ": " +
-                  (r.status == TrackStatus::kNoFrame ? std::string("no frame of the calibrated size")
-                                                     : "marker " + std::string(ToString(r.status)));
+      std::string what = "marker " + std::string(ToString(r.status));
+      if (r.status == TrackStatus::kNoFrame) what = "no frame of the calibrated size";
+      if (r.status == TrackStatus::kMissing) what = "marker not found";
+      r.message = std::string("camera ") + (i == 0 ? "a" : "b") + ": " + what;
       return r;
     }
   }

@@ -88,7 +88,7 @@ TEST(CamerasCommand, TrackAndCalibrateErrors) {
   ::unsetenv("SOFTIK_IMAGE_IO_PLUGIN");
   r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b empty.png", dir.path());
   EXPECT_EQ(r.status, 1);
-  EXPECT_EQ(r.err, "softik: error: cameras track: camera b: marker missing\n");
+  EXPECT_EQ(r.err, "softik: error: cameras track: camera b: marker not found\n");
   r = RunSoftik("cameras track --cameras missing.yml --a a.png --b b.png", dir.path());
   EXPECT_EQ(r.status, 2);
   // Calibration without boards in the images: exit 2, nothing written.
