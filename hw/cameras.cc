@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <limits>
 #include <map>
-#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -51,7 +51,8 @@ bool CameraModel::IsValid(std::string* error) const {
     return fail("camera_matrix needs positive focal lengths");
   }
   const std::size_t nd = distortion.size();
-  if (!(nd == 0 || nd == 4 || nd == 5 || nd == 8)) return fail("distortion needs 0, 4, 5 or 8 values");
+  if (!(nd == 0 || nd == 4 || nd == 5 || nd == 8))
+    return fail("distortion needs 0, 4, 5 or 8 values");
   for (double d : distortion) {
     if (!std::isfinite(d)) return fail("distortion must be finite");
   }
@@ -128,10 +129,12 @@ void WriteCameras(const std::string& path, const CameraSetup& setup) {
     fs << "}";
   }
   const MarkerOptions& m = setup.marker;
-  fs << "marker" << "{" << "hue_min" << m.hue_min << "hue_max" << m.hue_max << "sat_min"
-     << m.sat_min << "sat_max" << m.sat_max << "val_min" << m.val_min << "val_max" << m.val_max
-     << "min_area_px" << m.min_area_px << "second_blob_ratio" << m.second_blob_ratio
-     << "min_fill" << m.min_fill << "border_margin_px" << m.border_margin_px << "}";
+  fs << "marker"
+     << "{"
+     << "hue_min" << m.hue_min << "hue_max" << m.hue_max << "sat_min" << m.sat_min << "sat_max"
+     << m.sat_max << "val_min" << m.val_min << "val_max" << m.val_max << "min_area_px"
+     << m.min_area_px << "second_blob_ratio" << m.second_blob_ratio << "min_fill" << m.min_fill
+     << "border_margin_px" << m.border_margin_px << "}";
   fs << "max_reprojection_px" << setup.max_reprojection_px;
   fs << "frames_per_measurement" << setup.frames_per_measurement;
   fs << "length_at_rest_mm" << setup.length_at_rest_mm;
@@ -153,9 +156,9 @@ CameraSetup ReadCameras(const std::string& path) {
       cv::Mat m;
       need(parent, key) >> m;
       if (m.rows * m.cols != rows * cols || m.channels() != 1) {
-        throw FileError(path, 0, 0, std::string("'") + key + "' must be a " +
-                                        std::to_string(rows) + "x" + std::to_string(cols) +
-                                        " matrix");
+        throw FileError(path, 0, 0,
+                        std::string("'") + key + "' must be a " + std::to_string(rows) + "x" +
+                            std::to_string(cols) + " matrix");
       }
       m.convertTo(m, CV_64F);
       return m.reshape(1, rows);
@@ -220,8 +223,8 @@ Eigen::Vector2d ProjectPoint(const CameraModel& camera, const Vec3& point_mm) {
   return Eigen::Vector2d(img[0].x, img[0].y);
 }
 
-bool Triangulate(const CameraSetup& setup, const Eigen::Vector2d& px_a,
-                 const Eigen::Vector2d& px_b, Vec3* point_mm, double* reprojection_px) {
+bool Triangulate(const CameraSetup& setup, const Eigen::Vector2d& px_a, const Eigen::Vector2d& px_b,
+                 Vec3* point_mm, double* reprojection_px) {
   std::array<cv::Mat, 2> undistorted;
   std::array<cv::Mat, 2> proj;
   const std::array<Eigen::Vector2d, 2> px{px_a, px_b};
@@ -277,30 +280,34 @@ std::string CameraCalibrationSummary::BriefReport() const {
   std::string out;
   char buf[512];
   for (std::size_t i = 0; i < 2; ++i) {
-    std::snprintf(buf, sizeof buf,
-                  "camera %s: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n",
-                  i == 0 ? "a" : "b", views_used[i], rms_px[i], reference_rms_px[i], centres_mm[i][0],
-                  centres_mm[i][1], centres_mm[i][2]);
+    std::snprintf(
+        buf, sizeof buf,
+        "camera %s: %d views, rms %.3f px, reference %.3f px, centre (%.1f, %.1f, %.1f) mm\n",
+        i == 0 ? "a" : "b", views_used[i], rms_px[i], reference_rms_px[i], centres_mm[i][0],
+        centres_mm[i][1], centres_mm[i][2]);
     out += buf;
   }
-  std::snprintf(buf, sizeof buf,
-                "stereo: %d pairs (%d skipped), reprojection %.3f px, baseline %.1f mm; pairs within "
-                "%.2f deg and %.2f mm of the fit\n"
-                "camera b's corner order by %s (%d of %d pairs reversed); its reference view places "
-                "it %.2f mm from the fit\n"
-                "reference corners triangulated: rms %.3f mm\n",
-                stereo_pairs, pairs_skipped, stereo_rms_px, baseline_mm, pair_rotation_deg,
-                pair_translation_mm, order_by.c_str(), reversed_b_pairs, stereo_pairs,
-                centre_disagreement_mm, stereo_rms_mm);
+  std::snprintf(
+      buf, sizeof buf,
+      "stereo: %d pairs (%d skipped), reprojection %.3f px, baseline %.1f mm; pairs within "
+      "%.2f deg and %.2f mm of the fit\n"
+      "camera b's corner order by %s (%d of %d pairs reversed); its reference view places "
+      "it %.2f mm from the fit\n"
+      "reference corners triangulated: rms %.3f mm\n",
+      stereo_pairs, pairs_skipped, stereo_rms_px, baseline_mm, pair_rotation_deg,
+      pair_translation_mm, order_by.c_str(), reversed_b_pairs, stereo_pairs, centre_disagreement_mm,
+      stereo_rms_mm);
   out += buf;
   if (held_out) {
-    std::snprintf(buf, sizeof buf,
-                  "held-out pair %s: rows %.2f mm (board %.2f), columns %.2f mm (board %.2f), worst "
-                  "%.2f mm, reprojection %.2f px\n",
-                  held_out_name.c_str(), held_out_row_mm, board_row_mm, held_out_col_mm, board_col_mm,
-                  held_out_error_mm, held_out_reprojection_px);
+    std::snprintf(
+        buf, sizeof buf,
+        "held-out pair %s: rows %.2f mm (board %.2f), columns %.2f mm (board %.2f), worst "
+        "%.2f mm, reprojection %.2f px\n",
+        held_out_name.c_str(), held_out_row_mm, board_row_mm, held_out_col_mm, board_col_mm,
+        held_out_error_mm, held_out_reprojection_px);
   } else {
-    std::snprintf(buf, sizeof buf, "held-out pair: none (give paired views to check the board's geometry)\n");
+    std::snprintf(buf, sizeof buf,
+                  "held-out pair: none (give paired views to check the board's geometry)\n");
   }
   out += buf;
   return out;
@@ -321,7 +328,8 @@ cv::Mat ReadGray(const std::string& path, cv::Size* size) {
   return img;
 }
 
-bool FindCorners(const cv::Mat& gray, const CameraCalibrationOptions& o, std::vector<cv::Point2f>* c) {
+bool FindCorners(const cv::Mat& gray, const CameraCalibrationOptions& o,
+                 std::vector<cv::Point2f>* c) {
   const cv::Size pattern(o.cols, o.rows);
   if (!cv::findChessboardCorners(gray, pattern, *c,
                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
@@ -428,7 +436,8 @@ void BoardView::Reverse() {
   dark = -dark;
 }
 
-BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrationOptions& options) {
+BoardViews FindBoards(const CameraCalibrationViews& views,
+                      const CameraCalibrationOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("cameras calibrate: " + why);
   BoardViews out;
@@ -438,10 +447,6 @@ BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrati
   std::array<std::string, 2> held = views.held_out;
   if (held[0].empty() != held[1].empty()) {
     throw InputError("cameras calibrate: the held-out pair needs an image from each camera");
-  }
-  if (held[0].empty() && !pairs.empty()) {
-    held = pairs.back();
-    pairs.pop_back();
   }
   pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
                              [&](const std::array<std::string, 2>& p) {
@@ -465,10 +470,25 @@ BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrati
       view.emplace();
       view->image = path;
       for (const cv::Point2f& c : corners) view->corners.emplace_back(c.x, c.y);
-      view->dark = options.use_square_colours ? DarkParity(gray, corners, options.cols, options.rows) : 0;
+      view->dark =
+          options.use_square_colours ? DarkParity(gray, corners, options.cols, options.rows) : 0;
     }
     return found[cam].emplace(path, std::move(view)).first->second;
   };
+  for (const auto& p : pairs) {
+    const std::optional<BoardView>& a = detect(0, p[0]);
+    const std::optional<BoardView>& b = detect(1, p[1]);
+    if (a && b) {
+      out.pairs.push_back({*a, *b});
+    } else {
+      ++out.pairs_skipped;
+    }
+  }
+  // By default the last pair whose board both cameras found is held out.
+  if (held[0].empty() && !out.pairs.empty()) {
+    held = {out.pairs.back()[0].image, out.pairs.back()[1].image};
+    out.pairs.pop_back();
+  }
   for (std::size_t i = 0; i < 2; ++i) {
     for (const std::string& path : views.images[i]) {
       if (path == held[i]) continue;
@@ -479,15 +499,6 @@ BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrati
   for (std::size_t i = 0; i < 2; ++i) {
     out.reference[i] = detect(i, views.reference[i]);
     if (!out.reference[i]) out.reference_missing[i] = views.reference[i];
-  }
-  for (const auto& p : pairs) {
-    const std::optional<BoardView>& a = detect(0, p[0]);
-    const std::optional<BoardView>& b = detect(1, p[1]);
-    if (a && b) {
-      out.pairs.push_back({*a, *b});
-    } else {
-      ++out.pairs_skipped;
-    }
   }
   if (!held[0].empty()) {
     std::array<BoardView, 2> h;
@@ -502,7 +513,8 @@ BoardViews FindBoards(const CameraCalibrationViews& views, const CameraCalibrati
   return out;
 }
 
-CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCalibrationOptions& options,
+CameraSetup CalibrateCameras(const CameraCalibrationViews& views,
+                             const CameraCalibrationOptions& options,
                              CameraCalibrationSummary* summary) {
   return CalibrateBoards(FindBoards(views, options), options, summary);
 }
@@ -547,7 +559,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
   Mat3 rig_from_board;
   rig_from_board << ex, ey, ex.cross(ey);
   std::vector<Vec3> board_in_rig;
-  for (const auto& p : board) board_in_rig.push_back(options.origin_mm + rig_from_board * Vec3(p.x, p.y, 0));
+  for (const auto& p : board)
+    board_in_rig.push_back(options.origin_mm + rig_from_board * Vec3(p.x, p.y, 0));
 
   CameraSetup setup;
   std::array<Detected, 2> reference;
@@ -579,7 +592,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     d.convertTo(d, CV_64F);
     cam.distortion.assign(d.begin<double>(), d.end<double>());
     if (!views.reference[i]) {
-      throw FileError(views.reference_missing[i], 0, 0, "the board was not found in this reference image");
+      throw FileError(views.reference_missing[i], 0, 0,
+                      "the board was not found in this reference image");
     }
     check_count(*views.reference[i]);
     reference[i] = FromView(*views.reference[i]);
@@ -652,7 +666,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
   };
   const bool others = pv.size() > 1;
   const std::array<Hypothesis, 2> hyp{assume(0), assume(1)};
-  const bool any_colour = std::any_of(pv.begin(), pv.end(), [](const PairView& v) { return v.colour_flip >= 0; });
+  const bool any_colour =
+      std::any_of(pv.begin(), pv.end(), [](const PairView& v) { return v.colour_flip >= 0; });
   std::vector<int> flip;
   if (others && hyp[0].all_agree != hyp[1].all_agree) {
     const Hypothesis& h = hyp[hyp[0].all_agree ? 0 : 1];
@@ -666,14 +681,16 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     flip = h.flip;
     s.order_by = any_colour ? "square colours and paired poses" : "paired poses";
   } else if (others && !hyp[0].all_agree && !hyp[1].all_agree) {
-    const Hypothesis& h = hyp[pv[0].colour_flip >= 0 ? pv[0].colour_flip
-                                                     : (hyp[1].disagreeing < hyp[0].disagreeing ? 1 : 0)];
+    const Hypothesis& h =
+        hyp[pv[0].colour_flip >= 0 ? pv[0].colour_flip
+                                   : (hyp[1].disagreeing < hyp[0].disagreeing ? 1 : 0)];
     char buf[160];
     std::snprintf(buf, sizeof buf, "%.2f deg, %.1f mm", h.worst_deg, h.worst_mm);
-    throw InputError("cameras calibrate: the stereo pairs disagree on the cameras' relative pose (" +
-                     std::to_string(h.disagreeing) + " of " + std::to_string(pv.size() - 1) +
-                     " pairs; the pair of " + h.worst_name + " is off by " + buf +
-                     "): did a camera move, or are these not pairs taken together?");
+    throw InputError(
+        "cameras calibrate: the stereo pairs disagree on the cameras' relative pose (" +
+        std::to_string(h.disagreeing) + " of " + std::to_string(pv.size() - 1) +
+        " pairs; the pair of " + h.worst_name + " is off by " + buf +
+        "): did a camera move, or are these not pairs taken together?");
   } else {
     // No other pair, or boards at poses too alike to tell the orders apart:
     // the colours alone decide.
@@ -691,7 +708,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
                                : ", and there is no other stereo pair to compare the cameras' "
                                  "relative pose with (give paired views)"));
     }
-    flip = others ? hyp[static_cast<std::size_t>(pv[0].colour_flip)].flip : std::vector<int>{pv[0].colour_flip};
+    flip = others ? hyp[static_cast<std::size_t>(pv[0].colour_flip)].flip
+                  : std::vector<int>{pv[0].colour_flip};
     for (std::size_t k = 0; k < pv.size(); ++k) {
       if (pv[k].colour_flip >= 0 && pv[k].colour_flip != flip[k]) {
         throw InputError("cameras calibrate: camera b's corner order in the pair of " + pv[k].name +
@@ -718,7 +736,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
   cv::Mat kb = ToCv(setup.cameras[1].camera_matrix), db = DistortionMat(setup.cameras[1]);
   cv::Mat r_ba, t_ba, e, f;
   s.stereo_rms_px = cv::stereoCalibrate(
-      obj, img_a, img_b, ka, da, kb, db, cv::Size(views.size_px[0][0], views.size_px[0][1]), r_ba, t_ba, e, f, cv::CALIB_FIX_INTRINSIC,
+      obj, img_a, img_b, ka, da, kb, db, cv::Size(views.size_px[0][0], views.size_px[0][1]), r_ba,
+      t_ba, e, f, cv::CALIB_FIX_INTRINSIC,
       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-9));
   s.stereo_pairs = static_cast<int>(pv.size());
   Pose fit;
@@ -729,7 +748,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
   s.baseline_mm = fit.t.norm();
   char num[200];
   if (!(s.stereo_rms_px <= options.max_stereo_rms_px)) {
-    std::snprintf(num, sizeof num, "%.3f px, limit %.3f px", s.stereo_rms_px, options.max_stereo_rms_px);
+    std::snprintf(num, sizeof num, "%.3f px, limit %.3f px", s.stereo_rms_px,
+                  options.max_stereo_rms_px);
     throw InputError(std::string("cameras calibrate: the stereo reprojection error over the ") +
                      std::to_string(pv.size()) + " pairs is " + num +
                      ": blurred or mismatched pairs, or a camera moved");
@@ -740,9 +760,9 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     s.pair_rotation_deg = std::max(s.pair_rotation_deg, deg);
     s.pair_translation_mm = std::max(s.pair_translation_mm, mm);
     if (d > 1) {
-      std::snprintf(num, sizeof num, "%.2f deg, %.1f mm (limits %.2f deg, %.1f%% of the %.1f mm baseline)",
-                    deg, mm, options.max_pair_rotation_deg, options.max_pair_translation_pct,
-                    s.baseline_mm);
+      std::snprintf(num, sizeof num,
+                    "%.2f deg, %.1f mm (limits %.2f deg, %.1f%% of the %.1f mm baseline)", deg, mm,
+                    options.max_pair_rotation_deg, options.max_pair_translation_pct, s.baseline_mm);
       throw InputError("cameras calibrate: the pair of " + pv[k].name +
                        " disagrees with the stereo fit by " + num +
                        ": did a camera move, or is it not a pair taken together?");
@@ -763,12 +783,14 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     const Eigen::JacobiSVD<Mat3> svd(b.rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
     b.rotation = svd.matrixU() * svd.matrixV().transpose();
   }
-  const std::array<const std::vector<cv::Point2f>*, 2> ref_corners{&pv[0].a.corners, &pv[0].b.corners};
+  const std::array<const std::vector<cv::Point2f>*, 2> ref_corners{&pv[0].a.corners,
+                                                                   &pv[0].b.corners};
   for (std::size_t i = 0; i < 2; ++i) {
     double sq = 0;
     for (std::size_t j = 0; j < board.size(); ++j) {
       const cv::Point2f& c = (*ref_corners[i])[j];
-      sq += (ProjectPoint(setup.cameras[i], board_in_rig[j]) - Eigen::Vector2d(c.x, c.y)).squaredNorm();
+      sq += (ProjectPoint(setup.cameras[i], board_in_rig[j]) - Eigen::Vector2d(c.x, c.y))
+                .squaredNorm();
     }
     s.reference_rms_px[i] = std::sqrt(sq / static_cast<double>(board.size()));
   }
@@ -789,9 +811,11 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
       Vec3 p;
       const cv::Point2f& ca = pv[0].a.corners[j];
       const cv::Point2f& cb = pv[0].b.corners[j];
-      if (!Triangulate(setup, Eigen::Vector2d(ca.x, ca.y), Eigen::Vector2d(cb.x, cb.y), &p, nullptr)) {
-        throw InputError("cameras calibrate: the reference corners do not triangulate in front of "
-                         "both cameras");
+      if (!Triangulate(setup, Eigen::Vector2d(ca.x, ca.y), Eigen::Vector2d(cb.x, cb.y), &p,
+                       nullptr)) {
+        throw InputError(
+            "cameras calibrate: the reference corners do not triangulate in front of "
+            "both cameras");
       }
       sq += (p - board_in_rig[j]).squaredNorm();
     }
@@ -828,7 +852,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     }
     const std::size_t order = rms[1] < rms[0] ? 1 : 0;
     if (!std::isfinite(rms[order])) {
-      throw FileError(held_name, 0, 0, "the held-out pair's corners do not triangulate in front of both cameras");
+      throw FileError(held_name, 0, 0,
+                      "the held-out pair's corners do not triangulate in front of both cameras");
     }
     if (h[0].dark != 0 && h[1].dark != 0 && (h[0].dark != h[1].dark ? 1u : 0u) != order) {
       throw FileError(held_name, 0, 0,
@@ -855,14 +880,16 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     s.held_out_error_mm = worst_err;
     s.held_out_reprojection_px = worst[order];
     if (!(worst_err <= options.max_board_error_mm)) {
-      std::snprintf(num, sizeof num,
-                    "rows %.2f mm and columns %.2f mm against the board's %.2f and %.2f (worst %.2f "
-                    "mm, limit %.2f mm)",
-                    s.held_out_row_mm, s.held_out_col_mm, s.board_row_mm, s.board_col_mm, worst_err,
-                    options.max_board_error_mm);
-      throw FileError(held_name, 0, 0,
-                      std::string("held-out pair triangulated to ") + num +
-                          ": check --square-mm and the board's flatness, or give more varied views");
+      std::snprintf(
+          num, sizeof num,
+          "rows %.2f mm and columns %.2f mm against the board's %.2f and %.2f (worst %.2f "
+          "mm, limit %.2f mm)",
+          s.held_out_row_mm, s.held_out_col_mm, s.board_row_mm, s.board_col_mm, worst_err,
+          options.max_board_error_mm);
+      throw FileError(
+          held_name, 0, 0,
+          std::string("held-out pair triangulated to ") + num +
+              ": check --square-mm and the board's flatness, or give more varied views");
     }
   }
 

@@ -41,25 +41,25 @@ struct CameraModel {
 // The coloured tape on the tip, found by HSV thresholds (OpenCV's ranges:
 // hue 0..179, saturation and value 0..255) and contour moments.
 struct MarkerOptions {
-  int hue_min = 35;   // hue_min > hue_max wraps through 0 (for red tape)
-  int hue_max = 85;   // default: green tape
+  int hue_min = 35;  // hue_min > hue_max wraps through 0 (for red tape)
+  int hue_max = 85;  // default: green tape
   int sat_min = 80;
   int sat_max = 255;
   int val_min = 60;
   int val_max = 255;
-  double min_area_px = 12.0;      // smaller blobs are noise
-  double second_blob_ratio = 0.2; // a second blob this large (vs the largest): doubled
-  double min_fill = 0.75;         // blob area / enclosing circle area; below: occluded
-  int border_margin_px = 2;       // a blob this near the image edge: occluded (cut off)
+  double min_area_px = 12.0;       // smaller blobs are noise
+  double second_blob_ratio = 0.2;  // a second blob this large (vs the largest): doubled
+  double min_fill = 0.75;          // blob area / enclosing circle area; below: occluded
+  int border_margin_px = 2;        // a blob this near the image edge: occluded (cut off)
   bool IsValid(std::string* error) const;
 };
 
 struct CameraSetup {
   std::array<CameraModel, 2> cameras;  // "a" and "b"
   MarkerOptions marker;
-  double max_reprojection_px = 3.0;    // stereo consistency of a triangulated point
-  int frames_per_measurement = 3;      // live frames averaged per MeasureTip
-  double length_at_rest_mm = 0.0;      // measured at calibration; 0: unknown
+  double max_reprojection_px = 3.0;  // stereo consistency of a triangulated point
+  int frames_per_measurement = 3;    // live frames averaged per MeasureTip
+  double length_at_rest_mm = 0.0;    // measured at calibration; 0: unknown
   bool IsValid(std::string* error) const;
 };
 
@@ -73,8 +73,8 @@ Eigen::Vector2d ProjectPoint(const CameraModel& camera, const Vec3& point_mm);
 // (raw pixels: distortion is removed first), by cv::triangulatePoints; the
 // larger of the two reprojection errors (px) in *reprojection_px. Returns
 // false when the rays are degenerate (the point is behind a camera).
-bool Triangulate(const CameraSetup& setup, const Eigen::Vector2d& px_a,
-                 const Eigen::Vector2d& px_b, Vec3* point_mm, double* reprojection_px);
+bool Triangulate(const CameraSetup& setup, const Eigen::Vector2d& px_a, const Eigen::Vector2d& px_b,
+                 Vec3* point_mm, double* reprojection_px);
 
 // A planar checkerboard: `cols` x `rows` inner corners, `square_mm` apart.
 // In the reference views the board's pose in the rig frame is given: its
@@ -95,13 +95,13 @@ struct CameraCalibrationOptions {
   Vec3 origin_mm = Vec3::Zero();
   Vec3 x_axis = Vec3::UnitX();
   Vec3 y_axis = Vec3::UnitY();
-  bool reverse_a = false;  // camera a's reference corners come out reversed (see README)
+  bool reverse_a = false;          // camera a's reference corners come out reversed (see README)
   bool use_square_colours = true;  // false: order pairs by their relative poses alone
   // Limits beyond which calibration is refused (hw/README_real_rig.md):
-  double max_stereo_rms_px = 1.0;       // stereo reprojection over all paired views
-  double max_pair_rotation_deg = 2.0;   // one pair's relative rotation vs the stereo fit
-  double max_pair_translation_pct = 10.0;  // one pair's relative translation, % of the baseline
-  double max_board_error_mm = 2.0;      // held-out pair: row/column lengths vs the board's
+  double max_stereo_rms_px = 1.0;            // stereo reprojection over all paired views
+  double max_pair_rotation_deg = 2.0;        // one pair's relative rotation vs the stereo fit
+  double max_pair_translation_pct = 10.0;    // one pair's relative translation, % of the baseline
+  double max_board_error_mm = 2.0;           // held-out pair: row/column lengths vs the board's
   double max_centre_disagreement_mm = 10.0;  // camera b's centre: stereo fit vs its reference view
   bool IsValid(std::string* error) const;
 };
@@ -126,22 +126,22 @@ struct CameraCalibrationSummary {
   std::array<double, 2> reference_rms_px{0, 0};  // reprojection of the reference corners
   double stereo_rms_mm = 0.0;                    // reference corners triangulated vs known
   std::array<Vec3, 2> centres_mm{Vec3::Zero(), Vec3::Zero()};
-  int stereo_pairs = 0;            // pairs in the stereo fit, the reference included
-  int pairs_skipped = 0;           // pairs whose board one camera did not find
-  double stereo_rms_px = 0.0;      // cv::stereoCalibrate's reprojection error over those pairs
-  double baseline_mm = 0.0;        // distance between the camera centres
-  double pair_rotation_deg = 0.0;  // the worst pair's relative rotation vs the fit
-  double pair_translation_mm = 0.0;  // the worst pair's relative translation vs the fit
+  int stereo_pairs = 0;                 // pairs in the stereo fit, the reference included
+  int pairs_skipped = 0;                // pairs whose board one camera did not find
+  double stereo_rms_px = 0.0;           // cv::stereoCalibrate's reprojection error over those pairs
+  double baseline_mm = 0.0;             // distance between the camera centres
+  double pair_rotation_deg = 0.0;       // the worst pair's relative rotation vs the fit
+  double pair_translation_mm = 0.0;     // the worst pair's relative translation vs the fit
   double centre_disagreement_mm = 0.0;  // camera b's centre: fit vs its own reference view
-  int reversed_b_pairs = 0;        // pairs whose camera b corners were reversed to match a
-  std::string order_by;            // what decided camera b's order: "colours and poses", ...
-  bool held_out = false;           // a held-out pair was triangulated
-  std::string held_out_name;       // its camera a image
-  double board_row_mm = 0.0;       // nominal: (cols - 1) * square
-  double board_col_mm = 0.0;       // nominal: (rows - 1) * square
-  double held_out_row_mm = 0.0;    // mean triangulated row length
-  double held_out_col_mm = 0.0;    // mean triangulated column length
-  double held_out_error_mm = 0.0;  // worst |row or column length - nominal|
+  int reversed_b_pairs = 0;             // pairs whose camera b corners were reversed to match a
+  std::string order_by;                 // what decided camera b's order: "colours and poses", ...
+  bool held_out = false;                // a held-out pair was triangulated
+  std::string held_out_name;            // its camera a image
+  double board_row_mm = 0.0;            // nominal: (cols - 1) * square
+  double board_col_mm = 0.0;            // nominal: (rows - 1) * square
+  double held_out_row_mm = 0.0;         // mean triangulated row length
+  double held_out_col_mm = 0.0;         // mean triangulated column length
+  double held_out_error_mm = 0.0;       // worst |row or column length - nominal|
   double held_out_reprojection_px = 0.0;  // worst corner's stereo reprojection
   std::string BriefReport() const;
 };
@@ -161,7 +161,7 @@ struct BoardView {
 struct BoardViews {
   std::array<std::vector<BoardView>, 2> intrinsics;  // the images with a board
   std::array<int, 2> images_given{0, 0};
-  std::array<std::array<int, 2>, 2> size_px{};       // width, height per camera
+  std::array<std::array<int, 2>, 2> size_px{};        // width, height per camera
   std::array<std::optional<BoardView>, 2> reference;  // empty: no board found
   std::array<std::string, 2> reference_missing;       // then its image
   std::vector<std::array<BoardView, 2>> pairs;        // both cameras found the board
@@ -186,7 +186,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
 // camera b's corner order stays ambiguous, and when the checks (stereo
 // reprojection, agreement of the pairs, camera b's reference view, the
 // held-out board's geometry) exceed the options' limits.
-CameraSetup CalibrateCameras(const CameraCalibrationViews& views, const CameraCalibrationOptions& options,
+CameraSetup CalibrateCameras(const CameraCalibrationViews& views,
+                             const CameraCalibrationOptions& options,
                              CameraCalibrationSummary* summary);
 
 }  // namespace softik

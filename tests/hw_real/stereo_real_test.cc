@@ -5,19 +5,19 @@
 // figures come from OpenCV directly (cv::calibrateCamera per camera, then
 // cv::stereoCalibrate on the corners as found, as OpenCV's stereo_calib
 // sample does). Without opencv-doc these tests fail, naming the package.
-#include "hw/stereo_tracker.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
+#include <Eigen/Core>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "hw/stereo_tracker.h"
 #include "test_util.h"
 
 namespace softik::testing {
@@ -96,8 +96,9 @@ const OpenCvReference& Reference() {
       for (std::size_t i = 0; i < 2; ++i) {
         const cv::Mat g = cv::imread(Sample(i == 0 ? "left" : "right", k), cv::IMREAD_GRAYSCALE);
         size = g.size();
-        ok = ok && cv::findChessboardCorners(g, {kCols, kRows}, c[i],
-                                             cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+        ok = ok &&
+             cv::findChessboardCorners(g, {kCols, kRows}, c[i],
+                                       cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
         if (ok) {
           cv::cornerSubPix(g, c[i], {5, 5}, {-1, -1},
                            {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4});
@@ -113,8 +114,8 @@ const OpenCvReference& Reference() {
       cv::calibrateCamera(obj, corners[i], size, k[i], d[i], rv, tv, cv::CALIB_FIX_K3);
     }
     cv::Mat rot, t, e, f;
-    r.rms_px = cv::stereoCalibrate(obj, corners[0], corners[1], k[0], d[0], k[1], d[1], size, rot, t, e,
-                                   f, cv::CALIB_FIX_INTRINSIC);
+    r.rms_px = cv::stereoCalibrate(obj, corners[0], corners[1], k[0], d[0], k[1], d[1], size, rot,
+                                   t, e, f, cv::CALIB_FIX_INTRINSIC);
     r.baseline_mm = cv::norm(t);
     cv::Mat rvec, tvec, ra;
     cv::solvePnP(board, corners[0][0], k[0], d[0], rvec, tvec);  // left01
@@ -147,7 +148,8 @@ BoardCheck TriangulateBoard(const CameraSetup& setup, int k) {
   for (std::size_t i = 0; i < 2; ++i) {
     const cv::Mat g = cv::imread(Sample(i == 0 ? "left" : "right", k), cv::IMREAD_GRAYSCALE);
     EXPECT_TRUE(cv::findChessboardCorners(g, {kCols, kRows}, c[i]));
-    cv::cornerSubPix(g, c[i], {5, 5}, {-1, -1}, {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4});
+    cv::cornerSubPix(g, c[i], {5, 5}, {-1, -1},
+                     {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4});
   }
   // Camera b's order: the one whose rays meet camera a's.
   std::vector<Vec3> best;
@@ -176,8 +178,9 @@ BoardCheck TriangulateBoard(const CameraSetup& setup, int k) {
                                                              (kCols - 1) * kSquareMm));
   }
   for (int col = 0; col < kCols; ++col) {
-    out.worst_line_mm = std::max(out.worst_line_mm, std::abs((at(kRows - 1, col) - at(0, col)).norm() -
-                                                             (kRows - 1) * kSquareMm));
+    out.worst_line_mm =
+        std::max(out.worst_line_mm,
+                 std::abs((at(kRows - 1, col) - at(0, col)).norm() - (kRows - 1) * kSquareMm));
   }
   for (std::size_t i = 0; i < best.size(); ++i) {
     for (std::size_t j = i + 1; j < best.size(); ++j) {
@@ -192,10 +195,11 @@ BoardCheck TriangulateBoard(const CameraSetup& setup, int k) {
 TEST(StereoRealImages, BaselineWithinThreeMillimetresOfOpenCvStereoCalibrate) {
   REQUIRE_SAMPLES();
   const OpenCvReference& ref = Reference();
-  std::printf("[ opencv ] stereoCalibrate: baseline %.2f mm, rms %.3f px; centres a (%.1f, %.1f, %.1f) "
-              "b (%.1f, %.1f, %.1f) mm\n",
-              ref.baseline_mm, ref.rms_px, ref.centres_mm[0][0], ref.centres_mm[0][1],
-              ref.centres_mm[0][2], ref.centres_mm[1][0], ref.centres_mm[1][1], ref.centres_mm[1][2]);
+  std::printf(
+      "[ opencv ] stereoCalibrate: baseline %.2f mm, rms %.3f px; centres a (%.1f, %.1f, %.1f) "
+      "b (%.1f, %.1f, %.1f) mm\n",
+      ref.baseline_mm, ref.rms_px, ref.centres_mm[0][0], ref.centres_mm[0][1], ref.centres_mm[0][2],
+      ref.centres_mm[1][0], ref.centres_mm[1][1], ref.centres_mm[1][2]);
   // The figure the issue quotes, so that a change in OpenCV shows here.
   EXPECT_NEAR(ref.baseline_mm, 83.6, 0.5);
   CameraCalibrationSummary s;
@@ -238,8 +242,8 @@ TEST(StereoRealImages, HeldOutPairs03And12TriangulateToTheBoardWithinTwoMillimet
     EXPECT_LT(s.held_out_error_mm, 2.0);
     // The same, measured here: every row, column and corner-to-corner distance.
     const BoardCheck c = TriangulateBoard(got, held);
-    std::printf("[ softik ] pair %02d: worst row/column %.3f mm, worst corner-to-corner %.3f mm\n", held,
-                c.worst_line_mm, c.worst_pair_mm);
+    std::printf("[ softik ] pair %02d: worst row/column %.3f mm, worst corner-to-corner %.3f mm\n",
+                held, c.worst_line_mm, c.worst_pair_mm);
     EXPECT_LT(c.worst_line_mm, 2.0) << held;
     EXPECT_LT(c.worst_pair_mm, 2.0) << held;
   }
@@ -257,7 +261,8 @@ TEST(StereoRealImages, CameraBTurned180DegreesIsCorrectedOrRefused) {
   for (std::size_t i = 0; i < 2; ++i) {
     const cv::Mat g = cv::imread(Sample(i == 0 ? "left" : "right", 1), cv::IMREAD_GRAYSCALE);
     ASSERT_TRUE(cv::findChessboardCorners(g, {kCols, kRows}, c[i]));
-    cv::cornerSubPix(g, c[i], {5, 5}, {-1, -1}, {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4});
+    cv::cornerSubPix(g, c[i], {5, 5}, {-1, -1},
+                     {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4});
   }
   std::vector<cv::Point3f> board;
   for (int y = 0; y < kRows; ++y) {
@@ -284,9 +289,10 @@ TEST(StereoRealImages, CameraBTurned180DegreesIsCorrectedOrRefused) {
     }
     rms_mm[order] = std::sqrt(sq / static_cast<double>(board.size()));
   }
-  std::printf("[ trap ] camera b's reference corners as found: baseline %.1f mm, reference rms %.3f mm; "
-              "reversed: %.1f mm, %.3f mm\n",
-              baseline[0], rms_mm[0], baseline[1], rms_mm[1]);
+  std::printf(
+      "[ trap ] camera b's reference corners as found: baseline %.1f mm, reference rms %.3f mm; "
+      "reversed: %.1f mm, %.3f mm\n",
+      baseline[0], rms_mm[0], baseline[1], rms_mm[1]);
   EXPECT_LT(std::max(rms_mm[0], rms_mm[1]), 1.0);
   EXPECT_GT(std::abs(baseline[0] - baseline[1]), 100.0);
   // softik takes the order that agrees with OpenCV's stereo fit.
@@ -311,7 +317,8 @@ TEST(StereoRealImages, CameraBTurned180DegreesIsCorrectedOrRefused) {
     ADD_FAILURE() << "an ambiguous order was accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.exit_status(), 2);
-    EXPECT_NE(std::string(e.what()).find("corner order is ambiguous"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("corner order is ambiguous"), std::string::npos)
+        << e.what();
   }
   // A reference "pair" that is not one (camera b's view of another pose): its
   // relative pose disagrees with the other pairs'.
@@ -366,7 +373,8 @@ TEST(StereoRealImages, CameraBCornersListedFromTheOtherEndAreReversedBackOrRefus
     BoardViews some = found;
     some.reference[1]->Reverse();
     for (std::size_t k = 0; k < some.pairs.size(); k += 2) some.pairs[k][1].Reverse();
-    cases.push_back({"some pairs, poses alone", without_colours(some), no_colours, "paired poses", 7});
+    cases.push_back(
+        {"some pairs, poses alone", without_colours(some), no_colours, "paired poses", 7});
     BoardViews only = found;
     only.reference[1]->Reverse();
     only.pairs.clear();
@@ -419,10 +427,11 @@ void DrawMarker(cv::Mat* img, const CameraModel& cam, const Vec3& p) {
   const double depth = (cam.rotation * p + cam.translation_mm).z();
   const double r_px = 4.0 * cam.camera_matrix(0, 0) / depth;
   constexpr int kShift = 8;
-  cv::circle(*img, cv::Point(static_cast<int>(std::lround(px.x() * (1 << kShift))),
-                             static_cast<int>(std::lround(px.y() * (1 << kShift)))),
-             static_cast<int>(std::lround(r_px * (1 << kShift))), cv::Scalar(40, 200, 40), cv::FILLED,
-             cv::LINE_AA, kShift);
+  cv::circle(*img,
+             cv::Point(static_cast<int>(std::lround(px.x() * (1 << kShift))),
+                       static_cast<int>(std::lround(px.y() * (1 << kShift)))),
+             static_cast<int>(std::lround(r_px * (1 << kShift))), cv::Scalar(40, 200, 40),
+             cv::FILLED, cv::LINE_AA, kShift);
 }
 
 TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithinAMillimetre) {
@@ -435,8 +444,8 @@ TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithin
   }
   const std::string common = " --reference-a " + Sample("left", 1) + " --reference-b " +
                              Sample("right", 1) + " --board 9x6 --square-mm 25";
-  RunResult r = RunSoftik("cameras calibrate --images-a" + a_list + " --images-b" + b_list + common +
-                              " --out cameras.yml --json",
+  RunResult r = RunSoftik("cameras calibrate --images-a" + a_list + " --images-b" + b_list +
+                              common + " --out cameras.yml --json",
                           dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -470,8 +479,8 @@ TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithin
     worst = std::max(worst, e);
     EXPECT_LT(e, 1.0) << points[n].transpose() << " tracked at " << got.transpose();
   }
-  std::printf("[ tracker ] markers in the sample images: worst error %.3f mm over %zu points\n", worst,
-              points.size());
+  std::printf("[ tracker ] markers in the sample images: worst error %.3f mm over %zu points\n",
+              worst, points.size());
   // Hidden in camera b's view: "not found", no point.
   cv::Mat a = cv::imread(Sample("left", 5), cv::IMREAD_COLOR);
   DrawMarker(&a, setup.cameras[0], points[0]);
@@ -489,17 +498,17 @@ TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithin
   EXPECT_NE(r.err.find("not found"), std::string::npos) << r.err;
 
   // Pairs given out of step: refused with exit 2, nothing written.
-  r = RunSoftik("cameras calibrate --images-a " + Sample("left", 3) + " " + Sample("left", 5) + " " +
-                    Sample("left", 7) + " " + Sample("left", 9) + " --images-b " + Sample("right", 5) +
-                    " " + Sample("right", 3) + " " + Sample("right", 7) + " " + Sample("right", 9) +
-                    common + " --out bad.yml",
+  r = RunSoftik("cameras calibrate --images-a " + Sample("left", 3) + " " + Sample("left", 5) +
+                    " " + Sample("left", 7) + " " + Sample("left", 9) + " --images-b " +
+                    Sample("right", 5) + " " + Sample("right", 3) + " " + Sample("right", 7) + " " +
+                    Sample("right", 9) + common + " --out bad.yml",
                 dir.path());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("relative pose"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.yml"));
   // Lists that cannot be pairs.
-  r = RunSoftik("cameras calibrate --images-a " + Sample("left", 3) + " --images-b " + Sample("right", 3) +
-                    " " + Sample("right", 5) + common + " --out bad.yml",
+  r = RunSoftik("cameras calibrate --images-a " + Sample("left", 3) + " --images-b " +
+                    Sample("right", 3) + " " + Sample("right", 5) + common + " --out bad.yml",
                 dir.path());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("--unpaired"), std::string::npos) << r.err;
