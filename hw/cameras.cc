@@ -19,6 +19,43 @@
 namespace softik {
 namespace {
 
+// The most distortion coefficients a camera has (CameraModel::IsValid).
+constexpr int kMaxDistortion = 8;
+
+// OpenCV's FileStorage parsers loop forever on some malformed documents
+// (fuzz_cameras found "%YAML:1.\n-----0\n----\nv"). A cameras file is one
+// YAML document of text, as WriteCameras writes it: anything else (another
+// format, control characters, a second document) is refused before OpenCV
+// reads it.
+void CheckCamerasText(const std::string& path, const std::string& text) {
+  if (text.rfind("%YAML", 0) != 0) {
+    throw FileError(path, 1, 1, "not a cameras file (a YAML document starting with %YAML:1.0)");
+  }
+  int line = 1, col = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      col = 1;
+      continue;
+    }
+    if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+      throw FileError(path, line, col, "not a cameras file (a control character)");
+    }
+    if (col == 1 && (text.compare(i, 3, "---") == 0 || text.compare(i, 3, "...") == 0)) {
+      // Only line 2 may be a document marker, and then exactly "---".
+      const std::size_t end = std::min(text.find('\n', i), text.size());
+      const bool start_marker =
+          line == 2 && text.compare(i, 3, "---") == 0 &&
+          text.find_first_not_of(" \t\r", i + 3) >= end;
+      if (!start_marker) {
+        throw FileError(path, line, 1, "a second YAML document: a cameras file holds one");
+      }
+    }
+    ++col;
+  }
+}
+
 cv::Mat ToCv(const Mat3& m) {
   cv::Mat out;
   cv::eigen2cv(m, out);
@@ -143,6 +180,7 @@ void WriteCameras(const std::string& path, const CameraSetup& setup) {
 
 CameraSetup ReadCameras(const std::string& path) {
   const std::string text = ReadFileOrThrow(path);
+  CheckCamerasText(path, text);
   CameraSetup setup;
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
@@ -152,9 +190,36 @@ CameraSetup ReadCameras(const std::string& path) {
       if (n.empty()) throw FileError(path, 0, 0, std::string("missing key '") + key + "'");
       return n;
     };
-    auto matrix = [&](const cv::FileNode& parent, const char* key, int rows, int cols) {
+    // OpenCV allocates a matrix's declared size before it reads the data, so
+    // a few bytes could ask for gigabytes ("rows: x" reads as INT_MAX): the
+    // size, read as OpenCV reads it, is checked first.
+    auto declared_elements = [](const cv::FileNode& n) {
+      if (!n.isMap()) return 0.0;
+      const cv::FileNode sizes = n["sizes"];
+      if (sizes.empty()) {
+        return static_cast<double>(static_cast<int>(n["rows"])) * static_cast<int>(n["cols"]);
+      }
+      double count = 1;
+      if (sizes.isSeq()) {
+        for (const cv::FileNode& s : sizes) count *= static_cast<int>(s);
+      } else {
+        count = static_cast<int>(sizes);
+      }
+      return count;
+    };
+    auto read_mat = [&](const cv::FileNode& parent, const char* key, int max_elements,
+                        const std::string& what) {
+      const cv::FileNode n = need(parent, key);
+      if (!(std::abs(declared_elements(n)) <= max_elements)) {
+        throw FileError(path, 0, 0, std::string("'") + key + "' must be " + what);
+      }
       cv::Mat m;
-      need(parent, key) >> m;
+      n >> m;
+      return m;
+    };
+    auto matrix = [&](const cv::FileNode& parent, const char* key, int rows, int cols) {
+      cv::Mat m = read_mat(parent, key, rows * cols,
+                           "a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix");
       if (m.rows * m.cols != rows * cols || m.channels() != 1) {
         throw FileError(path, 0, 0,
                         std::string("'") + key + "' must be a " + std::to_string(rows) + "x" +
@@ -172,8 +237,8 @@ CameraSetup ReadCameras(const std::string& path) {
       cv::cv2eigen(matrix(node, "camera_matrix", 3, 3), c.camera_matrix);
       cv::cv2eigen(matrix(node, "rotation", 3, 3), c.rotation);
       cv::cv2eigen(matrix(node, "translation_mm", 3, 1), c.translation_mm);
-      cv::Mat d;
-      need(node, "distortion") >> d;
+      cv::Mat d = read_mat(node, "distortion", kMaxDistortion,
+                           "at most " + std::to_string(kMaxDistortion) + " coefficients");
       d.convertTo(d, CV_64F);
       c.distortion.assign(d.begin<double>(), d.end<double>());
     }
@@ -207,6 +272,12 @@ CameraSetup ReadCameras(const std::string& path) {
     }
   } catch (const cv::Exception& e) {
     throw FileError(path, 0, 0, "cannot parse the cameras file: " + std::string(e.err));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception&) {
+    // OpenCV's YAML parser throws std::length_error and the like on some
+    // malformed documents.
+    throw FileError(path, 0, 0, "cannot parse the cameras file (malformed YAML)");
   }
   std::string why;
   if (!setup.IsValid(&why)) throw FileError(path, 0, 0, why);
