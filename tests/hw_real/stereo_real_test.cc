@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -512,6 +513,94 @@ TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithin
                 dir.path());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("--unpaired"), std::string::npos) << r.err;
+}
+
+// The summary `softik cameras calibrate` prints, and what it refuses: a
+// held-out pair whose board does not triangulate to the board's geometry,
+// and a camera b order that nothing in the images decides.
+TEST(StereoRealImages, CliSummaryReportsTheChecksAndRefusesWhatDisagreesOrStaysAmbiguous) {
+  REQUIRE_SAMPLES();
+  ScratchDir dir;
+  std::string a_list, b_list;
+  for (int k : kPairs) {
+    a_list += " " + Sample("left", k);
+    b_list += " " + Sample("right", k);
+  }
+  const std::string boards = " --board 9x6 --square-mm 25";
+  const std::string all = " --images-a" + a_list + " --images-b" + b_list + boards;
+  const std::string reference =
+      " --reference-a " + Sample("left", 1) + " --reference-b " + Sample("right", 1);
+  RunResult r = RunSoftik("cameras calibrate" + all + reference + " --out cameras.yml", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::printf("[ cli ] summary:\n%s", r.out.c_str());
+  auto number_after = [&](const std::string& text, const std::string& key) {
+    const std::size_t at = text.find(key);
+    EXPECT_NE(at, std::string::npos) << "'" << key << "' not in:\n" << text;
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + key.size()));
+  };
+  const std::string stereo_line = r.out.substr(r.out.find("stereo: "));
+  EXPECT_NEAR(number_after(stereo_line, "reprojection "), 0.22, 0.1);
+  EXPECT_NEAR(number_after(stereo_line, "baseline "), Reference().baseline_mm, 3.0);
+  EXPECT_EQ(number_after(stereo_line, "stereo: "), 12);
+  const std::string held_line = r.out.substr(r.out.find("held-out pair "));
+  EXPECT_NE(held_line.find("left14.jpg"), std::string::npos) << held_line;
+  EXPECT_NEAR(number_after(held_line, "rows "), 200.0, 2.0);
+  EXPECT_NEAR(number_after(held_line, "(board "), 200.0, 1e-9);
+  EXPECT_NEAR(number_after(held_line, "columns "), 125.0, 2.0);
+  EXPECT_NE(held_line.find(" mm (board 125.00)"), std::string::npos) << held_line;
+  EXPECT_NE(r.out.find("wrote cameras.yml"), std::string::npos) << r.out;
+
+  // Camera b's held-out image shifted 8 px sideways: the rays still meet
+  // (the shift runs nearly along the epipolar lines), but at the wrong
+  // depth, so the board's rows and columns come out several percent off.
+  {
+    const cv::Mat b = cv::imread(Sample("right", 3), cv::IMREAD_GRAYSCALE);
+    cv::Mat shifted;
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 8, 0, 1, 0);
+    cv::warpAffine(b, shifted, m, b.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    ASSERT_TRUE(cv::imwrite(dir / "right03_shifted.png", shifted));
+  }
+  r = RunSoftik("cameras calibrate" + all + reference + " --held-out " + Sample("left", 3) +
+                    " right03_shifted.png --out shifted.yml",
+                dir.path());
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("left03.jpg"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("held-out pair triangulated to rows"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "shifted.yml"));
+  // The same pair unshifted passes.
+  r = RunSoftik("cameras calibrate" + all + reference + " --held-out " + Sample("left", 3) + " " +
+                    Sample("right", 3) + " --out unshifted.yml",
+                dir.path());
+  EXPECT_EQ(r.status, 0) << r.err;
+
+  // The reference pair at a tenth of its contrast: the board is still found,
+  // its squares' colours are not read. Without other pairs (--unpaired)
+  // nothing tells camera b's two corner orders apart: refused, nothing
+  // written. With the paired views the pairs' relative poses decide.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const cv::Mat g = cv::imread(Sample(i == 0 ? "left" : "right", 1), cv::IMREAD_GRAYSCALE);
+    cv::Mat faint;
+    g.convertTo(faint, CV_8U, 0.1, 100);
+    cv::Mat found;
+    ASSERT_TRUE(cv::findChessboardCorners(
+        faint, {kCols, kRows}, found, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+        << "camera " << i;
+    ASSERT_TRUE(cv::imwrite(dir / (i == 0 ? "faint_a.png" : "faint_b.png"), faint));
+  }
+  const std::string faint = " --reference-a faint_a.png --reference-b faint_b.png";
+  r = RunSoftik("cameras calibrate --unpaired" + all + faint + " --out faint.yml", dir.path());
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("camera b's corner order is ambiguous"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give paired views"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "faint.yml"));
+  r = RunSoftik("cameras calibrate" + all + faint + " --out faint.yml --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["baseline_mm"].get<double>(), Reference().baseline_mm, 3.0);
+  EXPECT_NE(j["order_by"].get<std::string>().find("paired poses"), std::string::npos)
+      << j["order_by"];
 }
 
 }  // namespace
