@@ -104,7 +104,7 @@ void RegisterCameras(CLI::App& app) {
                 "cameras' relative pose, and no board is held out");
   cal->add_option("--held-out", c->held_out,
                   "A B: a pair kept out of the fit whose board is triangulated as a check "
-                  "(default: the last pair)")
+                  "(default: the last pair whose board both cameras found)")
       ->expected(2);
   cal->add_option("--max-board-error-mm", c->max_board_error_mm,
                   "refuse when the held-out board's rows or columns are off by more, mm")
@@ -192,6 +192,7 @@ void RegisterCameras(CLI::App& app) {
       j["stereo_pairs"] = s.stereo_pairs;
       j["pairs_skipped"] = s.pairs_skipped;
       j["stereo_rms_px"] = JsonDouble(s.stereo_rms_px);
+      j["max_stereo_rms_px"] = JsonDouble(s.limit_stereo_rms_px);
       j["baseline_mm"] = JsonDouble(s.baseline_mm);
       j["pair_rotation_deg"] = JsonDouble(s.pair_rotation_deg);
       j["pair_translation_mm"] = JsonDouble(s.pair_translation_mm);
@@ -205,6 +206,7 @@ void RegisterCameras(CLI::App& app) {
                          {"col_mm", JsonDouble(s.held_out_col_mm)},
                          {"board_col_mm", JsonDouble(s.board_col_mm)},
                          {"error_mm", JsonDouble(s.held_out_error_mm)},
+                         {"max_error_mm", JsonDouble(s.limit_board_error_mm)},
                          {"reprojection_px", JsonDouble(s.held_out_reprojection_px)}};
       } else {
         j["held_out"] = nullptr;

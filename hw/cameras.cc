@@ -360,22 +360,22 @@ std::string CameraCalibrationSummary::BriefReport() const {
   }
   std::snprintf(
       buf, sizeof buf,
-      "stereo: %d pairs (%d skipped), reprojection %.3f px, baseline %.1f mm; pairs within "
-      "%.2f deg and %.2f mm of the fit\n"
+      "stereo: %d pairs (%d skipped), reprojection %.3f px (limit %.3f), baseline %.1f mm; "
+      "pairs within %.2f deg and %.2f mm of the fit\n"
       "camera b's corner order by %s (%d of %d pairs reversed); its reference view places "
       "it %.2f mm from the fit\n"
       "reference corners triangulated: rms %.3f mm\n",
-      stereo_pairs, pairs_skipped, stereo_rms_px, baseline_mm, pair_rotation_deg,
-      pair_translation_mm, order_by.c_str(), reversed_b_pairs, stereo_pairs, centre_disagreement_mm,
-      stereo_rms_mm);
+      stereo_pairs, pairs_skipped, stereo_rms_px, limit_stereo_rms_px, baseline_mm,
+      pair_rotation_deg, pair_translation_mm, order_by.c_str(), reversed_b_pairs, stereo_pairs,
+      centre_disagreement_mm, stereo_rms_mm);
   out += buf;
   if (held_out) {
     std::snprintf(
         buf, sizeof buf,
         "held-out pair %s: rows %.2f mm (board %.2f), columns %.2f mm (board %.2f), worst "
-        "%.2f mm, reprojection %.2f px\n",
+        "%.2f mm (limit %.2f), reprojection %.2f px\n",
         held_out_name.c_str(), held_out_row_mm, board_row_mm, held_out_col_mm, board_col_mm,
-        held_out_error_mm, held_out_reprojection_px);
+        held_out_error_mm, limit_board_error_mm, held_out_reprojection_px);
   } else {
     std::snprintf(buf, sizeof buf,
                   "held-out pair: none (give paired views to check the board's geometry)\n");
@@ -611,6 +611,8 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
   s.board_row_mm = (options.cols - 1) * options.square_mm;
   s.board_col_mm = (options.rows - 1) * options.square_mm;
   s.pairs_skipped = views.pairs_skipped;
+  s.limit_stereo_rms_px = options.max_stereo_rms_px;
+  s.limit_board_error_mm = options.max_board_error_mm;
   std::vector<cv::Point3f> board;
   for (int r = 0; r < options.rows; ++r) {
     for (int c = 0; c < options.cols; ++c) {
@@ -761,7 +763,7 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
         "cameras calibrate: the stereo pairs disagree on the cameras' relative pose (" +
         std::to_string(h.disagreeing) + " of " + std::to_string(pv.size() - 1) +
         " pairs; the pair of " + h.worst_name + " is off by " + buf +
-        "): did a camera move, or are these not pairs taken together?");
+        "): did a camera move, or are these not pairs taken together (then add --unpaired)?");
   } else {
     // No other pair, or boards at poses too alike to tell the orders apart:
     // the colours alone decide.

@@ -143,6 +143,8 @@ struct CameraCalibrationSummary {
   double held_out_col_mm = 0.0;         // mean triangulated column length
   double held_out_error_mm = 0.0;       // worst |row or column length - nominal|
   double held_out_reprojection_px = 0.0;  // worst corner's stereo reprojection
+  double limit_stereo_rms_px = 0.0;       // the options' limits the figures passed
+  double limit_board_error_mm = 0.0;
   std::string BriefReport() const;
 };
 

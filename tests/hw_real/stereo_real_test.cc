@@ -506,6 +506,7 @@ TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithin
                 dir.path());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("relative pose"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--unpaired"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.yml"));
   // Lists that cannot be pairs.
   r = RunSoftik("cameras calibrate --images-a " + Sample("left", 3) + " --images-b " +
@@ -548,7 +549,56 @@ TEST(StereoRealImages, CliSummaryReportsTheChecksAndRefusesWhatDisagreesOrStaysA
   EXPECT_NEAR(number_after(held_line, "(board "), 200.0, 1e-9);
   EXPECT_NEAR(number_after(held_line, "columns "), 125.0, 2.0);
   EXPECT_NE(held_line.find(" mm (board 125.00)"), std::string::npos) << held_line;
+  EXPECT_NE(stereo_line.find(" px (limit 1.000)"), std::string::npos) << stereo_line;
+  EXPECT_NE(held_line.find(" mm (limit 2.00)"), std::string::npos) << held_line;
   EXPECT_NE(r.out.find("wrote cameras.yml"), std::string::npos) << r.out;
+
+  // The same figures against tighter limits: refused, one line, exit 2,
+  // nothing written.
+  r = RunSoftik("cameras calibrate" + all + reference + " --max-stereo-rms-px 0.1 --out tight.yml",
+                dir.path());
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("the stereo reprojection error over the 12 pairs is 0.2"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("limit 0.100 px"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.out, "");
+  r = RunSoftik("cameras calibrate" + all + reference + " --max-board-error-mm 0.1 --out tight.yml",
+                dir.path());
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("left14.jpg: held-out pair triangulated to rows"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("limit 0.10 mm"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "tight.yml"));
+  r = RunSoftik("cameras calibrate" + all + reference + " --max-stereo-rms-px 0 --out tight.yml",
+                dir.path());
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("limits must be > 0"), std::string::npos) << r.err;
+
+  // Unpaired images: the reference pair alone gives the relative pose, and
+  // the summary says that no board was held out.
+  r = RunSoftik("cameras calibrate --unpaired" + all + reference + " --out unpaired.yml --json",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  {
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["stereo_pairs"].get<int>(), 1);
+    EXPECT_TRUE(j["held_out"].is_null());
+    EXPECT_EQ(j["order_by"].get<std::string>(), "square colours");
+    EXPECT_NEAR(j["baseline_mm"].get<double>(), Reference().baseline_mm, 3.0);
+    EXPECT_DOUBLE_EQ(j["max_stereo_rms_px"].get<double>(), 1.0);
+  }
+  r = RunSoftik("cameras calibrate --unpaired" + all + reference + " --out unpaired.yml",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("held-out pair: none"), std::string::npos) << r.out;
+  r = RunSoftik("cameras calibrate --unpaired" + all + reference + " --held-out " +
+                    Sample("left", 3) + " " + Sample("right", 3) + " --out held.yml",
+                dir.path());
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("--held-out: needs paired images"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "held.yml"));
 
   // Camera b's held-out image shifted 8 px sideways: the rays still meet
   // (the shift runs nearly along the epipolar lines), but at the wrong
