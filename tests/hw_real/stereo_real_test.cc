@@ -482,21 +482,35 @@ TEST(StereoRealImages, CliCalibratesAndTracksMarkersRenderedIntoTheSamplesWithin
   }
   std::printf("[ tracker ] markers in the sample images: worst error %.3f mm over %zu points\n",
               worst, points.size());
-  // Hidden in camera b's view: "not found", no point.
-  cv::Mat a = cv::imread(Sample("left", 5), cv::IMREAD_COLOR);
-  DrawMarker(&a, setup.cameras[0], points[0]);
-  cv::imwrite(dir / "a.png", a);
-  cv::imwrite(dir / "b.png", cv::imread(Sample("right", 5), cv::IMREAD_COLOR));
-  r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b b.png --json", dir.path());
-  EXPECT_EQ(r.status, 1);
-  const auto t = nlohmann::json::parse(r.out);
-  EXPECT_EQ(t["status"], "missing");
-  EXPECT_FALSE(t.contains("x_mm"));
-  EXPECT_NE(r.err.find("camera b: marker not found"), std::string::npos) << r.err;
-  r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b b.png", dir.path());
-  EXPECT_EQ(r.status, 1);
-  EXPECT_EQ(r.out, "");
-  EXPECT_NE(r.err.find("not found"), std::string::npos) << r.err;
+  // Hidden in one view (behind a grey card drawn over it, or not in the
+  // image at all): "not found", never a point.
+  for (std::size_t hidden = 0; hidden < 2; ++hidden) {
+    for (bool card : {true, false}) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        cv::Mat img = cv::imread(Sample(i == 0 ? "left" : "right", 5), cv::IMREAD_COLOR);
+        if (i != hidden || card) DrawMarker(&img, setup.cameras[i], points[0]);
+        if (i == hidden && card) {
+          const Eigen::Vector2d px = ProjectPoint(setup.cameras[i], points[0]);
+          const cv::Point c(static_cast<int>(px.x()), static_cast<int>(px.y()));
+          cv::rectangle(img, c - cv::Point(25, 25), c + cv::Point(25, 25),
+                        cv::Scalar(128, 128, 128), cv::FILLED);
+        }
+        cv::imwrite(dir / (i == 0 ? "a.png" : "b.png"), img);
+      }
+      const std::string want =
+          std::string("camera ") + (hidden == 0 ? "a" : "b") + ": marker not found";
+      r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b b.png --json", dir.path());
+      EXPECT_EQ(r.status, 1) << want;
+      const auto t = nlohmann::json::parse(r.out);
+      EXPECT_EQ(t["status"], "missing") << want;
+      EXPECT_FALSE(t.contains("x_mm")) << want;
+      EXPECT_NE(r.err.find(want), std::string::npos) << r.err;
+      r = RunSoftik("cameras track --cameras cameras.yml --a a.png --b b.png", dir.path());
+      EXPECT_EQ(r.status, 1) << want;
+      EXPECT_EQ(r.out, "") << want;
+      EXPECT_EQ(r.err, "softik: error: cameras track: " + want + "\n");
+    }
+  }
 
   // Pairs given out of step: refused with exit 2, nothing written.
   r = RunSoftik("cameras calibrate --images-a " + Sample("left", 3) + " " + Sample("left", 5) +
