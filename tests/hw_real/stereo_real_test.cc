@@ -270,6 +270,7 @@ TEST(StereoRealImages, CameraBTurned180DegreesIsCorrectedOrRefused) {
     for (int x = 0; x < kCols; ++x) board.emplace_back(x * kSquareMm, y * kSquareMm, 0.f);
   }
   std::array<double, 2> baseline{0, 0}, rms_mm{0, 0};
+  std::array<Vec3, 2> centre_b;
   for (int order = 0; order < 2; ++order) {
     std::vector<cv::Point2f> b = c[1];
     if (order == 1) std::reverse(b.begin(), b.end());
@@ -282,6 +283,7 @@ TEST(StereoRealImages, CameraBTurned180DegreesIsCorrectedOrRefused) {
     cv::cv2eigen(r, cam.rotation);
     cv::cv2eigen(tvec, cam.translation_mm);
     baseline[order] = (cam.CentreMm() - trial.cameras[0].CentreMm()).norm();
+    centre_b[static_cast<std::size_t>(order)] = cam.CentreMm();
     double sq = 0;
     for (std::size_t j = 0; j < board.size(); ++j) {
       Vec3 p;
@@ -291,9 +293,11 @@ TEST(StereoRealImages, CameraBTurned180DegreesIsCorrectedOrRefused) {
     rms_mm[order] = std::sqrt(sq / static_cast<double>(board.size()));
   }
   std::printf(
-      "[ trap ] camera b's reference corners as found: baseline %.1f mm, reference rms %.3f mm; "
-      "reversed: %.1f mm, %.3f mm\n",
-      baseline[0], rms_mm[0], baseline[1], rms_mm[1]);
+      "[ trap ] camera b's pose from its reference corners alone, as found: centre (%.1f, %.1f, "
+      "%.1f) mm, baseline %.1f mm, reference rms %.3f mm; reversed: centre (%.1f, %.1f, %.1f) mm, "
+      "%.1f mm, %.3f mm\n",
+      centre_b[0][0], centre_b[0][1], centre_b[0][2], baseline[0], rms_mm[0], centre_b[1][0],
+      centre_b[1][1], centre_b[1][2], baseline[1], rms_mm[1]);
   EXPECT_LT(std::max(rms_mm[0], rms_mm[1]), 1.0);
   EXPECT_GT(std::abs(baseline[0] - baseline[1]), 100.0);
   // softik takes the order that agrees with OpenCV's stereo fit.
