@@ -671,5 +671,55 @@ TEST(StereoRealImages, CliSummaryReportsTheChecksAndRefusesWhatDisagreesOrStaysA
       << j["order_by"];
 }
 
+// Camera b mounted upside down: every right image turned 180 degrees. The
+// camera centres stay where they were (the image turns about the optical
+// axis). Whichever end of the board OpenCV lists camera b's corners from in
+// the turned images (OpenCV 4.6 keeps them matched to the board here),
+// camera b must come out where it was through the CLI, and the held-out
+// board at its size.
+TEST(StereoRealImages, CliCameraBUpsideDownComesOutWhereItIs) {
+  REQUIRE_SAMPLES();
+  ScratchDir dir;
+  std::string a_list, b_list, b_turned;
+  for (int k : kPairs) {
+    a_list += " " + Sample("left", k);
+    b_list += " " + Sample("right", k);
+    cv::Mat turned;
+    cv::rotate(cv::imread(Sample("right", k), cv::IMREAD_GRAYSCALE), turned, cv::ROTATE_180);
+    char name[32];
+    std::snprintf(name, sizeof name, "right%02d_turned.png", k);
+    ASSERT_TRUE(cv::imwrite(dir / name, turned));
+    b_turned += std::string(" ") + name;
+  }
+  const std::string common = " --reference-a " + Sample("left", 1) +
+                             " --board 9x6 --square-mm 25 --json --out cameras.yml";
+  RunResult r = RunSoftik("cameras calibrate --images-a" + a_list + " --images-b" + b_list +
+                              common + " --reference-b " + Sample("right", 1),
+                          dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto upright = nlohmann::json::parse(r.out);
+  r = RunSoftik("cameras calibrate --images-a" + a_list + " --images-b" + b_turned + common +
+                    " --reference-b right01_turned.png",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto turned = nlohmann::json::parse(r.out);
+  std::printf("[ upside down ] baseline %.2f mm (upright %.2f), %d of %d pairs reversed by %s\n",
+              turned["baseline_mm"].get<double>(), upright["baseline_mm"].get<double>(),
+              turned["reversed_b_pairs"].get<int>(), turned["stereo_pairs"].get<int>(),
+              turned["order_by"].get<std::string>().c_str());
+  EXPECT_EQ(upright["reversed_b_pairs"].get<int>(), 0);
+  EXPECT_NEAR(turned["baseline_mm"].get<double>(), Reference().baseline_mm, 3.0);
+  EXPECT_LT(turned["stereo_rms_px"].get<double>(), 0.5);
+  Vec3 up_b, turned_b;
+  for (int i = 0; i < 3; ++i) {
+    up_b[i] = upright["centre_b_mm"][i].get<double>();
+    turned_b[i] = turned["centre_b_mm"][i].get<double>();
+  }
+  EXPECT_LT((turned_b - up_b).norm(), 3.0) << turned_b.transpose() << " vs " << up_b.transpose();
+  ASSERT_TRUE(turned["held_out"].is_object());
+  EXPECT_NE(turned["held_out"]["a"].get<std::string>().find("left14"), std::string::npos);
+  EXPECT_LT(turned["held_out"]["error_mm"].get<double>(), 2.0);
+}
+
 }  // namespace
 }  // namespace softik::testing
