@@ -672,6 +672,12 @@ CameraSetup CalibrateBoards(const BoardViews& views, const CameraCalibrationOpti
     reference[i] = FromView(*views.reference[i]);
   }
   if (options.reverse_a) Reverse(&reference[0]);
+  if (views.pairs.empty() && !views.held_out && views.pairs_skipped > 0) {
+    throw InputError("cameras calibrate: none of the " + std::to_string(views.pairs_skipped) +
+                     " stereo pairs besides the reference shows the board to both cameras: "
+                     "nothing checks the cameras' relative pose (retake the pairs with the board "
+                     "in both views, or add --unpaired)");
+  }
 
   // The stereo pairs, the reference first; camera a's corners in each are
   // put in the reference's order where the colours tell (the relative pose

@@ -594,6 +594,30 @@ TEST(StereoRealImages, CliSummaryReportsTheChecksAndRefusesWhatDisagreesOrStaysA
   EXPECT_EQ(r.status, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("limits must be > 0"), std::string::npos) << r.err;
 
+  // Pairs in which only one camera sees the board: each camera has its
+  // views for the intrinsics, but no pair besides the reference checks the
+  // relative pose: refused, unless the images are declared unpaired.
+  {
+    const cv::Mat grey(cv::imread(Sample("left", 2)).size(), CV_8UC3, cv::Scalar(128, 128, 128));
+    ASSERT_TRUE(cv::imwrite(dir / "grey.png", grey));
+    std::string a_half, b_half;
+    for (int k : {2, 3, 4, 5, 6, 7}) {
+      a_half += k < 5 ? " grey.png" : " " + Sample("left", k);
+      b_half += k < 5 ? " " + Sample("right", k) : " grey.png";
+    }
+    const std::string half = " --images-a" + a_half + " --images-b" + b_half + boards + reference;
+    r = RunSoftik("cameras calibrate" + half + " --out half.yml", dir.path());
+    EXPECT_EQ(r.status, 2) << r.out << r.err;
+    EXPECT_NE(r.err.find("none of the 6 stereo pairs besides the reference shows the board to "
+                         "both cameras"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "half.yml"));
+    r = RunSoftik("cameras calibrate --unpaired" + half + " --out half.yml", dir.path());
+    EXPECT_EQ(r.status, 0) << r.err;
+  }
+
   // Unpaired images: the reference pair alone gives the relative pose, and
   // the summary says that no board was held out.
   r = RunSoftik("cameras calibrate --unpaired" + all + reference + " --out unpaired.yml --json",
