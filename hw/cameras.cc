@@ -360,14 +360,14 @@ std::string CameraCalibrationSummary::BriefReport() const {
   }
   std::snprintf(
       buf, sizeof buf,
-      "stereo: %d pairs (%d skipped), reprojection %.3f px (limit %.3f), baseline %.1f mm; "
+      "stereo: %d pair%s (%d skipped), reprojection %.3f px (limit %.3f), baseline %.1f mm; "
       "pairs within %.2f deg and %.2f mm of the fit\n"
       "camera b's corner order by %s (%d of %d pairs reversed); its reference view places "
       "it %.2f mm from the fit\n"
       "reference corners triangulated: rms %.3f mm\n",
-      stereo_pairs, pairs_skipped, stereo_rms_px, limit_stereo_rms_px, baseline_mm,
-      pair_rotation_deg, pair_translation_mm, order_by.c_str(), reversed_b_pairs, stereo_pairs,
-      centre_disagreement_mm, stereo_rms_mm);
+      stereo_pairs, stereo_pairs == 1 ? "" : "s", pairs_skipped, stereo_rms_px, limit_stereo_rms_px,
+      baseline_mm, pair_rotation_deg, pair_translation_mm, order_by.c_str(), reversed_b_pairs,
+      stereo_pairs, centre_disagreement_mm, stereo_rms_mm);
   out += buf;
   if (held_out) {
     std::snprintf(

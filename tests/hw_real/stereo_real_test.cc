@@ -635,6 +635,7 @@ TEST(StereoRealImages, CliSummaryReportsTheChecksAndRefusesWhatDisagreesOrStaysA
                 dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("held-out pair: none"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stereo: 1 pair (0 skipped)"), std::string::npos) << r.out;
   r = RunSoftik("cameras calibrate --unpaired" + all + reference + " --held-out " +
                     Sample("left", 3) + " " + Sample("right", 3) + " --out held.yml",
                 dir.path());
