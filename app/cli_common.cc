@@ -1,13 +1,38 @@
 #include "app/cli_common.h"
 
+#include <charconv>
 #include <cmath>
 #include <iostream>
 
 namespace softik::app {
 
+std::string SeedProblem(const std::string& text) {
+  std::uint64_t value = 0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (text.empty() || text[0] < '0' || text[0] > '9') {
+    return "expected a whole number from 0 to 18446744073709551615, got '" + text + "'";
+  }
+  const auto [ptr, ec] = std::from_chars(begin, end, value, 10);
+  if (ec == std::errc::result_out_of_range) {
+    return "'" + text + "' is beyond 64 bits (at most 18446744073709551615)";
+  }
+  if (ec != std::errc() || ptr != end) {
+    return "expected a whole number from 0 to 18446744073709551615, got '" + text + "'";
+  }
+  return "";
+}
+
 void AddSeedOption(CLI::App* cmd, std::uint64_t* seed) {
+  // Checked as text before CLI11 converts it: CLI11 would read a number
+  // beyond 64 bits as 2^64-1 and a negative one modulo 2^64.
+  const CLI::Validator seed_text(
+      [](std::string& text) {
+        return SeedProblem(text);  // CLI11 puts "--seed: " before it
+      },
+      "UINT64");
   cmd->add_option("--seed", *seed, "seed of every random choice (reproducible)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(seed_text)
       ->capture_default_str();
 }
 

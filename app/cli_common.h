@@ -13,8 +13,11 @@
 
 namespace softik::app {
 
-// --seed N
+// --seed N: a decimal whole number in [0, 2^64-1]; anything else (negative,
+// beyond 64 bits, not a number) is a usage error (exit 2).
 void AddSeedOption(CLI::App* cmd, std::uint64_t* seed);
+// Why `text` is not a valid --seed, or "" when it is.
+std::string SeedProblem(const std::string& text);
 // --threads N (0 = all cores, the default); never changes a result.
 void AddThreadsOption(CLI::App* cmd, int* threads);
 // --limits MIN:MAX in kPa (default 0:200); parsed and checked by ParseLimits.

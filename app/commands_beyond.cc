@@ -53,6 +53,7 @@ struct BeyondTrainArgs {
 
 void RunTrain(const BeyondTrainArgs& a) {
   const PressureLimits limits = ParseLimits(a.limits, "--limits");
+  CheckOutputFile("--out", a.out, {{"--data", a.data}});
   const SampleFile samples = ReadSamples(a.data);
   const Pairs pairs = AverageRepetitions(samples);
   const Split split = MakeSplit(pairs, ParseSplit(a.split));
@@ -113,6 +114,7 @@ struct DriveArgs {
 };
 
 void RunDrive(const DriveArgs& a) {
+  CheckOutputFile("--out", a.out, {{"--model", a.model}, {"--targets", a.targets}});
   const LoadedModel m = LoadModel(a.model);
   const std::vector<Vec3> targets = TargetTips(ReadTargets(a.targets));
   std::unique_ptr<Rig> rig = Make(a.rig, a.seed);
@@ -306,6 +308,7 @@ void RegisterBeyondCommands(CLI::App& app) {
     AddRigArgs(cmd, &a->rig, false);
     AddSeedOption(cmd, &a->seed);
     cmd->callback([a] {
+      CheckOutputFile("--out", a->out, {{"--rig-config", a->rig.rig_config}});
       std::unique_ptr<Rig> rig = Make(a->rig, a->seed);
       const SampleFile f = CollectExcitation(*rig, a->steps, a->seed, a->margin);
       WriteSamples(a->out, f);

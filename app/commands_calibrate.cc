@@ -6,6 +6,8 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -58,6 +60,11 @@ std::string FormatCurve(const ElongationCurve& c, const std::string& data_path) 
 
 void RunCalibrate(const CalibrateArgs& args) {
   const PressureLimits limits = ParseLimits(args.limits);
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {"--data", args.data_path}, {"--grid", args.grid_path}, {"--rig-config", args.rig_config_path}};
+  CheckOutputFile("--out", args.out_path, inputs);
+  CheckOutputFile("--curve", args.curve_path, inputs);
+  if (!args.curve_path.empty()) CheckOutputFile("--curve", args.curve_path, {{"--out", args.out_path}});
   CalibrationOptions options;
   options.loss = ParseLoss(args.loss, "--loss");
   options.loss_scale_kpa = args.loss_scale_kpa;
@@ -74,8 +81,11 @@ void RunCalibrate(const CalibrateArgs& args) {
     result = CalibrateElongation(run, options);
   } catch (const Error& e) {
     // Data the fit cannot use (too few rows, lengths <= 0, all lengths equal)
-    // or a fit that fails on it: name the file, keep the exit status.
-    throw Error(e.kind(), args.data_path + ": " + e.what());
+    // or a fit that fails on it: name the file (unless the message names
+    // its line already), keep the exit status.
+    const std::string what = e.what();
+    if (what.rfind(args.data_path + ":", 0) == 0) throw;
+    throw Error(e.kind(), args.data_path + ": " + what);
   }
   // d from grid data, as `softik study paper` does on rigs without a
   // configuration: the training rows of the paper split (test rows unseen).

@@ -10,6 +10,7 @@
 #include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/file_util.h"
 #include "hw/collect.h"
 #include "hw/rig_factory.h"
 #include "hw/sample_journal.h"
@@ -38,7 +39,10 @@ void AddRigOptions(CLI::App* cmd, CollectArgs* a) {
   AddSeedOption(cmd, &a->seed);
 }
 
-std::unique_ptr<Rig> OpenRig(const CollectArgs& a) { return MakeRig(MakeRigOptions(a.rig, a.seed)); }
+std::unique_ptr<Rig> OpenRig(const CollectArgs& a) {
+  CheckOutputFile("--out", a.out, {{"--rig-config", a.rig.rig_config}, {"--cameras", a.rig.cameras}});
+  return MakeRig(MakeRigOptions(a.rig, a.seed));
+}
 
 // Collects with `collect` (a CollectElongation or CollectGrid call) into
 // args.out: whole at the end, or through OUT.partial with --resume.

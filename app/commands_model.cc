@@ -46,6 +46,8 @@ void RunTrain(const TrainArgs& args) {
   if (it == TrainKinds().end()) {
     throw InputError("--model: unknown kind '" + args.model + "' (expected " + KindList() + ")");
   }
+  CheckOutputFile("--out", args.out_path,
+                  {{"--data", args.data_path}, {"--calibration", args.calibration_path}});
   const TrainOutcome outcome = it->second(args);
   if (args.json) {
     PrintJson(outcome.json);
@@ -78,6 +80,7 @@ struct PredictArgs {
 };
 
 void RunPredict(const PredictArgs& args) {
+  CheckOutputFile("--out", args.out_path, {{"--model", args.model_path}, {"--targets", args.targets_path}});
   const LoadedModel loaded = LoadModel(args.model_path);
   const std::vector<Target> targets = ReadTargets(args.targets_path);
   std::vector<Vec3> tips;

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/cli_common.h"
@@ -15,6 +16,7 @@
 #include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/file_util.h"
 #include "hw/cameras.h"
 #include "hw/rig_factory.h"
 #include "hw/stereo_tracker.h"
@@ -201,6 +203,7 @@ struct ImportArgs {
   double max_dt_s = 0.05;
   double scale_mm = 1.0;
   std::string origin = "0,0,0";
+  std::string limits = "0:200";
 };
 
 void RegisterImport(CLI::App& app) {
@@ -224,7 +227,12 @@ void RegisterImport(CLI::App& app) {
       ->capture_default_str();
   tracker->add_option("--origin-mm", a->origin, "the rig point X,Y,Z at Tracker's origin, mm")
       ->capture_default_str();
+  AddLimitsOption(tracker, &a->limits);
   tracker->callback([a] {
+    const PressureLimits limits = ParseLimits(a->limits, "--limits");
+    std::vector<std::pair<std::string, std::string>> inputs = {{"--pressures", a->pressures}};
+    for (const std::string& v : a->views) inputs.emplace_back("--view", v);
+    CheckOutputFile("--out", a->out, inputs);
     TrackerImportOptions o;
     if (a->match == "time") {
       o.match = TrackerImportOptions::Match::kTime;
@@ -248,7 +256,7 @@ void RegisterImport(CLI::App& app) {
     for (std::size_t i = 0; i < a->views.size(); ++i) {
       views.push_back({ReadTrackerTable(a->views[i]), ParseViewAxes(axes[i], "--axes")});
     }
-    SampleFile s = MergeTrackerViews(views, ReadSchedule(a->pressures), o);
+    SampleFile s = MergeTrackerViews(views, ReadSchedule(a->pressures, limits), o);
     s.comments.insert(s.comments.begin() + 1, "pressures: " + a->pressures);
     WriteSamples(a->out, s);
     std::cout << "wrote " << s.rows.size() << " samples to " << a->out << "\n";

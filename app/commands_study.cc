@@ -140,6 +140,7 @@ void RegisterDrive(CLI::App& app) {
     std::string why;
     if (a->closed_loop && !a->closed_loop_options.IsValid(&why)) throw InputError(why);
     const std::string path = ResolveModelPath(a->model, DefaultPointerPath());
+    CheckOutputFile("--out", a->out, {{"--model", path}, {"--targets", a->targets}});
     const LoadedModel m = LoadModel(path);
     const std::vector<Vec3> targets = TargetTips(ReadTargets(a->targets));
     std::unique_ptr<Rig> rig = MakeRig(MakeRigOptions(a->rig, a->seed));

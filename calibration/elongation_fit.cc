@@ -16,6 +16,28 @@ namespace softik {
 namespace {
 
 constexpr double kKpaPerMpa = 1000.0;
+// Commanded pressures beyond this are no rig's (core/types.h bounds limits to
+// far less); they would overflow the residuals.
+constexpr double kMaxAbsPressureKpa = 1e6;
+
+// Why row (pressure, length) cannot be fitted, or "" when it can.
+std::string RowProblem(double pressure_kpa, double length_mm, const CalibrationOptions& o) {
+  if (!std::isfinite(pressure_kpa) || !std::isfinite(length_mm)) return "is not finite";
+  if (std::fabs(pressure_kpa) > kMaxAbsPressureKpa) {
+    return "pressure " + std::to_string(pressure_kpa) + " kPa is beyond +-1e6 kPa";
+  }
+  if (!(length_mm > 0.0)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", length_mm);
+    return std::string("chamber length must be > 0 mm (z_mm - cap_mm = ") + buf + ")";
+  }
+  if (length_mm > o.length_max_mm) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.6g mm is longer than %.6g mm", length_mm, o.length_max_mm);
+    return std::string("chamber length (z_mm - cap_mm) ") + buf + ", no actuator's";
+  }
+  return "";
+}
 
 std::string Format(const char* fmt, double a, double b) {
   char buf[160];
@@ -40,6 +62,9 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   }
   if (!(l0_min_mm > 0.0 && l0_min_mm < l0_max_mm && std::isfinite(l0_max_mm))) {
     return fail("need 0 < l0_min_mm < l0_max_mm < inf");
+  }
+  if (!(length_max_mm > 0.0) || !std::isfinite(length_max_mm)) {
+    return fail("length_max_mm must be finite and > 0");
   }
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   return true;
@@ -79,13 +104,9 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
   double p_min = std::numeric_limits<double>::infinity(), p_max = -p_min;
   double l_min = p_min, l_max = -p_min;
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(pressures_kpa[i]) || !std::isfinite(lengths_mm[i])) {
-      throw InputError("calibration: row " + std::to_string(i + 1) + " is not finite");
-    }
-    if (!(lengths_mm[i] > 0.0)) {
-      throw InputError("calibration: row " + std::to_string(i + 1) +
-                       ": chamber length must be > 0 mm (z_mm - cap_mm = " +
-                       Format("%.6g", lengths_mm[i], 0) + ")");
+    const std::string problem = RowProblem(pressures_kpa[i], lengths_mm[i], options);
+    if (!problem.empty()) {
+      throw InputError("calibration: row " + std::to_string(i + 1) + ": " + problem);
     }
     p_min = std::min(p_min, pressures_kpa[i]);
     p_max = std::max(p_max, pressures_kpa[i]);
@@ -234,9 +255,15 @@ CalibrationResult CalibrateElongation(const SampleFile& run, const CalibrationOp
   std::vector<double> p, l;
   p.reserve(run.rows.size());
   l.reserve(run.rows.size());
-  for (const SampleRow& row : run.rows) {
+  const bool located = !run.path.empty() && run.lines.size() == run.rows.size();
+  for (std::size_t i = 0; i < run.rows.size(); ++i) {
+    const SampleRow& row = run.rows[i];
     p.push_back(row.pressures_kpa[0]);
     l.push_back(row.tip_mm.z() - options.geometry.cap_mm);
+    if (located) {
+      const std::string problem = RowProblem(p.back(), l.back(), options);
+      if (!problem.empty()) throw FileError(run.path, run.lines[i], 0, "calibration: " + problem);
+    }
   }
   return CalibrateElongation(p, l, options);
 }

@@ -32,6 +32,9 @@ struct CalibrationOptions {
   double k_max_per_mpa = 1e3;
   double l0_min_mm = 1.0;
   double l0_max_mm = 1e4;
+  // A row's chamber length above this is not a measurement of an actuator
+  // (and would overflow the law's stretch terms): an input error.
+  double length_max_mm = 1e5;
   int max_iterations = 200;
 
   // geometry valid, loss_scale_kpa > 0, 0 < k_min < k_max, 0 < l0_min < l0_max,
@@ -64,14 +67,16 @@ struct CalibrationResult {
 };
 
 // Fits rows (commanded pressure, chamber length). Throws an input Error for
-// invalid options, fewer rows than parameters + 1, non-positive lengths, and
+// invalid options, fewer rows than parameters + 1, lengths that are not in
+// (0, length_max_mm], pressures beyond +-1e6 kPa, and
 // data that cannot identify the parameters (one pressure only, one length
 // only, a rank-deficient covariance), and a runtime Error when Ceres fails.
 CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
                                       const std::vector<double>& lengths_mm,
                                       const CalibrationOptions& options);
 // An elongation run (core/dataset.h ReadElongation): p1 of each row, length
-// z_mm - geometry.cap_mm.
+// z_mm - geometry.cap_mm. A row the fit cannot use is an input Error naming
+// the run's file:line (SampleFile::path, lines) when it was read from one.
 CalibrationResult CalibrateElongation(const SampleFile& run, const CalibrationOptions& options);
 
 // The report's Fig. 9: the data and the fitted curve length(pressure) by the

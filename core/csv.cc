@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 
 #include "core/error.h"
@@ -116,62 +117,149 @@ bool IsBlank(std::string_view line) {
 
 }  // namespace
 
-CsvTable CsvTable::Read(const std::string& path) {
-  return Parse(path, ReadFileOrThrow(path));
+// Lines of a file read in blocks, or of a string: LF, CRLF or a lone CR
+// (old Mac exports) end a line; a UTF-8 BOM at the start is skipped.
+class CsvReader::Source {
+ public:
+  explicit Source(const std::string& path) : file_(std::make_unique<FileReader>(path)) {}
+  explicit Source(std::string_view text) : text_(text) {}
+
+  // The next line (valid until the next call); false at the end.
+  bool NextLine(std::string_view* line) {
+    if (file_ == nullptr) return NextFrom(text_, &text_pos_, true, line);
+    while (true) {
+      if (!NextFrom(buffer_, &pos_, eof_, line)) {
+        if (eof_) return false;
+      } else {
+        return true;
+      }
+      Refill();
+    }
+  }
+
+ private:
+  // A line from `text` at *pos when one ends there (or `at_end` and text
+  // remains); a '\r' ending the text counts only `at_end` (a '\n' may follow).
+  bool NextFrom(std::string_view text, std::size_t* pos, bool at_end, std::string_view* line) {
+    if (!bom_checked_) {
+      if (text.size() - *pos < 3 && !at_end) return false;
+      if (text.substr(*pos, 3) == "\xEF\xBB\xBF") *pos += 3;
+      bom_checked_ = true;
+    }
+    if (*pos >= text.size()) return false;
+    std::size_t nl = text.find_first_of("\r\n", *pos);
+    if (nl == std::string_view::npos || (nl + 1 == text.size() && text[nl] == '\r' && !at_end)) {
+      if (!at_end) return false;
+      if (nl == std::string_view::npos) nl = text.size();
+    }
+    *line = text.substr(*pos, nl - *pos);
+    *pos = nl + 1;
+    if (nl + 1 < text.size() && text[nl] == '\r' && text[nl + 1] == '\n') ++*pos;
+    return true;
+  }
+
+  void Refill() {
+    buffer_.erase(0, std::min(pos_, buffer_.size()));
+    pos_ = 0;
+    const std::size_t used = buffer_.size();
+    const std::size_t want = std::max<std::size_t>(kBlock, used);  // a long line doubles it
+    buffer_.resize(used + want);
+    const std::size_t n = file_->Read(buffer_.data() + used, want);
+    buffer_.resize(used + n);
+    if (n == 0) eof_ = true;
+  }
+
+  static constexpr std::size_t kBlock = 1 << 16;
+  std::unique_ptr<FileReader> file_;
+  std::string buffer_;
+  std::size_t pos_ = 0;
+  bool eof_ = false;
+  std::string_view text_;
+  std::size_t text_pos_ = 0;
+  bool bom_checked_ = false;
+  int line_no_ = 0;
+  friend class CsvReader;
+};
+
+CsvReader::CsvReader(const std::string& path) : source_(std::make_unique<Source>(path)) {
+  path_ = path;
+  Row row;
+  if (!NextFields(&row)) throw FileError(path, 1, 1, "empty file: no header line");
+  // Empty or repeated names (a spreadsheet's stray columns) are kept: a
+  // column nobody asks for is ignored, and Find() refuses a repeated name.
+  header_ = std::move(row.fields);
+  header_cols_ = std::move(row.cols);
+  header_line_ = row.line;
 }
 
-CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
-  CsvTable t;
-  t.path_ = path;
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
-  int line_no = 0;
-  std::size_t pos = 0;
-  std::vector<std::string> fields;
-  std::vector<int> cols;
-  while (pos < text.size()) {
-    // Lines end in LF, CRLF or a lone CR (old Mac exports).
-    std::size_t nl = text.find_first_of("\r\n", pos);
-    if (nl == std::string_view::npos) nl = text.size();
-    std::string_view line = text.substr(pos, nl - pos);
-    pos = nl + 1;
-    if (nl + 1 < text.size() && text[nl] == '\r' && text[nl + 1] == '\n') ++pos;
-    ++line_no;
+CsvReader::CsvReader(const std::string& path, std::string_view text)
+    : source_(std::make_unique<Source>(text)) {
+  path_ = path;
+  Row row;
+  if (!NextFields(&row)) throw FileError(path, 1, 1, "empty file: no header line");
+  header_ = std::move(row.fields);
+  header_cols_ = std::move(row.cols);
+  header_line_ = row.line;
+}
+
+CsvReader::~CsvReader() = default;
+
+bool CsvReader::NextFields(Row* row) {
+  std::string_view line;
+  while (source_->NextLine(&line)) {
+    const int line_no = ++source_->line_no_;
     std::size_t first = 0;
     while (first < line.size() && IsSpace(line[first])) ++first;
     if (first < line.size() && line[first] == '#') {
       std::string_view c = line.substr(first + 1);
       if (!c.empty() && c.front() == ' ') c.remove_prefix(1);
-      t.comments_.emplace_back(c);
+      comments_.emplace_back(c);
       continue;
     }
     if (IsBlank(line)) continue;
     int bad_col = 0;
-    if (!SplitLine(line, &fields, &cols, &bad_col)) {
-      throw FileError(path, line_no, bad_col, "quoted field without its closing quote");
+    if (!SplitLine(line, &row->fields, &row->cols, &bad_col)) {
+      throw FileError(path_, line_no, bad_col, "quoted field without its closing quote");
     }
-    if (t.header_.empty()) {
-      // Empty or repeated names (a spreadsheet's stray columns) are kept: a
-      // column nobody asks for is ignored, and Find() refuses a repeated name.
-      t.header_ = fields;
-      t.header_cols_ = cols;
-      t.header_line_ = line_no;
-      continue;
-    }
-    if (fields.size() != t.header_.size()) {
-      const int col = fields.size() > t.header_.size()
-                          ? cols[t.header_.size()]
+    row->line = line_no;
+    if (!header_.empty() && row->fields.size() != header_.size()) {
+      const int col = row->fields.size() > header_.size()
+                          ? row->cols[header_.size()]
                           : static_cast<int>(line.size()) + 1;
-      throw FileError(path, line_no, col,
-                      "expected " + std::to_string(t.header_.size()) + " fields, found " +
-                          std::to_string(fields.size()));
+      throw FileError(path_, line_no, col,
+                      "expected " + std::to_string(header_.size()) + " fields, found " +
+                          std::to_string(row->fields.size()));
     }
-    t.rows_.push_back(Row{line_no, fields, cols});
+    return true;
   }
-  if (t.header_.empty()) throw FileError(path, 1, 1, "empty file: no header line");
+  return false;
+}
+
+bool CsvReader::Next(Row* row) {
+  if (!NextFields(row)) return false;
+  ++rows_read_;
+  return true;
+}
+
+CsvTable CsvTable::ReadAll(CsvReader& reader) {
+  CsvTable t;
+  Row row;
+  while (reader.Next(&row)) t.rows_.push_back(row);
+  static_cast<CsvHeader&>(t) = static_cast<const CsvHeader&>(reader);
   return t;
 }
 
-int CsvTable::Find(std::string_view name) const {
+CsvTable CsvTable::Read(const std::string& path) {
+  CsvReader reader(path);
+  return ReadAll(reader);
+}
+
+CsvTable CsvTable::Parse(const std::string& path, std::string_view text) {
+  CsvReader reader(path, text);
+  return ReadAll(reader);
+}
+
+int CsvHeader::Find(std::string_view name) const {
   int found = -1;
   for (std::size_t i = 0; i < header_.size(); ++i) {
     if (header_[i] != name) continue;
@@ -183,7 +271,7 @@ int CsvTable::Find(std::string_view name) const {
   return found;
 }
 
-int CsvTable::Require(std::string_view name) const {
+int CsvHeader::Require(std::string_view name) const {
   const int i = Find(name);
   if (i < 0) {
     std::string hint;
@@ -196,7 +284,7 @@ int CsvTable::Require(std::string_view name) const {
   return i;
 }
 
-double CsvTable::Number(const Row& row, int col) const {
+double CsvHeader::Number(const Row& row, int col) const {
   const std::string& s = row.fields[col];
   std::string_view v = s;
   if (!v.empty() && v.front() == '+') v.remove_prefix(1);
@@ -211,7 +299,7 @@ double CsvTable::Number(const Row& row, int col) const {
   return value;
 }
 
-long CsvTable::Integer(const Row& row, int col) const {
+long CsvHeader::Integer(const Row& row, int col) const {
   const double v = Number(row, col);
   if (v != std::floor(v) || std::fabs(v) > 1e15) {
     throw FileError(path_, row.line, row.cols[col],

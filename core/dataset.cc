@@ -17,16 +17,16 @@ struct Vec3Columns {
   int c[3];
 };
 
-Vec3Columns RequireVec3(const CsvTable& t, const char* a, const char* b, const char* c) {
+Vec3Columns RequireVec3(const CsvHeader& t, const char* a, const char* b, const char* c) {
   return {{t.Require(a), t.Require(b), t.Require(c)}};
 }
 
-Vec3 ReadVec3(const CsvTable& t, const CsvTable::Row& row, const Vec3Columns& cols) {
+Vec3 ReadVec3(const CsvHeader& t, const CsvHeader::Row& row, const Vec3Columns& cols) {
   return Vec3(t.Number(row, cols.c[0]), t.Number(row, cols.c[1]), t.Number(row, cols.c[2]));
 }
 
-void RequireRows(const CsvTable& t) {
-  if (t.rows().empty()) throw FileError(t.path(), 1, 1, "no data rows after the header");
+void RequireRows(const CsvReader& t) {
+  if (t.rows_read() == 0) throw FileError(t.path(), 1, 1, "no data rows after the header");
 }
 
 void AddVec3(CsvWriter& w, const Vec3& v) { w.Add(v[0]).Add(v[1]).Add(v[2]); }
@@ -35,31 +35,44 @@ void AddComments(CsvWriter& w, const std::vector<std::string>& comments) {
   for (const auto& c : comments) w.Comment(c);
 }
 
-}  // namespace
-
-SampleFile ReadSamples(const std::string& path) {
-  const CsvTable t = CsvTable::Read(path);
+// ReadSamples, and with `elongation` ReadElongation's check of every row as
+// it is read.
+SampleFile ReadSampleRows(const std::string& path, bool elongation) {
+  CsvReader t(path);
   const auto p = RequireVec3(t, "p1_kpa", "p2_kpa", "p3_kpa");
   const auto x = RequireVec3(t, "x_mm", "y_mm", "z_mm");
   const int rep = t.Find("rep");
   const int m1 = t.Find("m1_kpa"), m2 = t.Find("m2_kpa"), m3 = t.Find("m3_kpa");
   const bool has_m = m1 >= 0 && m2 >= 0 && m3 >= 0;
   const int ts = t.Find("t_s");
-  RequireRows(t);
   SampleFile out;
-  out.comments = t.comments();
-  out.rows.reserve(t.rows().size());
-  for (const auto& row : t.rows()) {
+  out.path = path;
+  CsvReader::Row row;
+  while (t.Next(&row)) {
     SampleRow s;
     s.pressures_kpa = ReadVec3(t, row, p);
     s.tip_mm = ReadVec3(t, row, x);
     if (rep >= 0) s.rep = t.Integer(row, rep);
     if (has_m) s.measured_kpa = ReadVec3(t, row, {{m1, m2, m3}});
     if (ts >= 0) s.t_s = t.Number(row, ts);
+    if (elongation) {
+      const Vec3& q = s.pressures_kpa;
+      if (std::fabs(q[0] - q[1]) > 1e-6 || std::fabs(q[0] - q[2]) > 1e-6) {
+        throw FileError(path, row.line, row.cols[p.c[1]],
+                        "elongation run needs p1 = p2 = p3 on every row");
+      }
+    }
     out.rows.push_back(s);
+    out.lines.push_back(row.line);
   }
+  RequireRows(t);
+  out.comments = t.comments();
   return out;
 }
+
+}  // namespace
+
+SampleFile ReadSamples(const std::string& path) { return ReadSampleRows(path, false); }
 
 std::string FormatSamples(const SampleFile& file) {
   const auto all = [&](auto has) {
@@ -89,20 +102,7 @@ void WriteSamples(const std::string& path, const SampleFile& file) {
   WriteFileAtomic(path, FormatSamples(file));
 }
 
-SampleFile ReadElongation(const std::string& path) {
-  SampleFile f = ReadSamples(path);
-  const CsvTable t = CsvTable::Read(path);  // for line numbers of the rows
-  const int c2 = t.Require("p2_kpa");
-  for (std::size_t i = 0; i < f.rows.size(); ++i) {
-    const Vec3& p = f.rows[i].pressures_kpa;
-    if (std::fabs(p[0] - p[1]) > 1e-6 || std::fabs(p[0] - p[2]) > 1e-6) {
-      const auto& row = t.rows()[i];
-      throw FileError(path, row.line, row.cols[c2],
-                      "elongation run needs p1 = p2 = p3 on every row");
-    }
-  }
-  return f;
-}
+SampleFile ReadElongation(const std::string& path) { return ReadSampleRows(path, true); }
 
 Pairs AverageRepetitions(const SampleFile& file) {
   Pairs out;
@@ -163,17 +163,17 @@ Split MakeSplit(const Pairs& pairs, SplitKind kind) {
 }
 
 std::vector<Target> ReadTargets(const std::string& path) {
-  const CsvTable t = CsvTable::Read(path);
+  CsvReader t(path);
   const auto x = RequireVec3(t, "x_mm", "y_mm", "z_mm");
   const int ts = t.Find("t_s");
-  RequireRows(t);
   std::vector<Target> out;
-  for (const auto& row : t.rows()) {
+  for (CsvReader::Row row; t.Next(&row);) {
     Target tg;
     tg.tip_mm = ReadVec3(t, row, x);
     if (ts >= 0) tg.t_s = t.Number(row, ts);
     out.push_back(tg);
   }
+  RequireRows(t);
   return out;
 }
 
@@ -217,7 +217,7 @@ void WritePredictions(const std::string& path, const std::vector<PredictionRow>&
   w.Save(path);
 }
 
-static PredictionStatus ReadStatus(const CsvTable& t, const CsvTable::Row& row, int col) {
+static PredictionStatus ReadStatus(const CsvHeader& t, const CsvHeader::Row& row, int col) {
   PredictionStatus s;
   if (!ParseStatus(row.fields[col], &s)) {
     throw FileError(t.path(), row.line, row.cols[col],
@@ -228,14 +228,13 @@ static PredictionStatus ReadStatus(const CsvTable& t, const CsvTable::Row& row, 
 }
 
 std::vector<PredictionRow> ReadPredictions(const std::string& path) {
-  const CsvTable t = CsvTable::Read(path);
+  CsvReader t(path);
   const auto x = RequireVec3(t, "x_mm", "y_mm", "z_mm");
   const auto p = RequireVec3(t, "p1_kpa", "p2_kpa", "p3_kpa");
   const int st = t.Require("status");
   const int ts = t.Find("t_s");
-  RequireRows(t);
   std::vector<PredictionRow> out;
-  for (const auto& row : t.rows()) {
+  for (CsvReader::Row row; t.Next(&row);) {
     PredictionRow r;
     r.target.tip_mm = ReadVec3(t, row, x);
     if (ts >= 0) r.target.t_s = t.Number(row, ts);
@@ -243,6 +242,7 @@ std::vector<PredictionRow> ReadPredictions(const std::string& path) {
     r.prediction.status = ReadStatus(t, row, st);
     out.push_back(r);
   }
+  RequireRows(t);
   return out;
 }
 
@@ -266,15 +266,14 @@ void WriteRun(const std::string& path, const std::vector<RunRow>& rows,
 }
 
 std::vector<RunRow> ReadRun(const std::string& path) {
-  const CsvTable t = CsvTable::Read(path);
+  CsvReader t(path);
   const auto x = RequireVec3(t, "x_mm", "y_mm", "z_mm");
   const auto p = RequireVec3(t, "p1_kpa", "p2_kpa", "p3_kpa");
   const auto m = RequireVec3(t, "mx_mm", "my_mm", "mz_mm");
   const int e = t.Require("error_mm");
   const int st = t.Require("status");
-  RequireRows(t);
   std::vector<RunRow> out;
-  for (const auto& row : t.rows()) {
+  for (CsvReader::Row row; t.Next(&row);) {
     RunRow r;
     r.target_mm = ReadVec3(t, row, x);
     r.commanded_kpa = ReadVec3(t, row, p);
@@ -283,6 +282,7 @@ std::vector<RunRow> ReadRun(const std::string& path) {
     r.status = ReadStatus(t, row, st);
     out.push_back(r);
   }
+  RequireRows(t);
   return out;
 }
 

@@ -28,11 +28,17 @@ struct SampleRow {
 struct SampleFile {
   std::vector<SampleRow> rows;
   std::vector<std::string> comments;  // provenance lines, without '#'
+  // Where the rows were read from (ReadSamples): the file and the 1-based
+  // line of each row, so that later checks can name file:line. Empty for
+  // rows made in memory (a collection).
+  std::string path;
+  std::vector<int> lines;
 };
 
-// Reads samples (or an elongation run); throws an input Error naming
-// file:line:col on any malformed content. An empty table (header only) is
-// rejected too: a model cannot be made from no data.
+// Reads samples (or an elongation run) row by row, holding only the rows
+// (about 120 bytes each); throws an input Error naming file:line:col at the
+// first malformed line. An empty table (header only) is rejected too: a
+// model cannot be made from no data.
 SampleFile ReadSamples(const std::string& path);
 // Writes atomically; optional columns are written when every row has them.
 void WriteSamples(const std::string& path, const SampleFile& file);
@@ -40,7 +46,7 @@ void WriteSamples(const std::string& path, const SampleFile& file);
 std::string FormatSamples(const SampleFile& file);
 
 // Reads an elongation run: samples with p1 = p2 = p3 on every row (to 1e-6
-// kPa), else an input Error naming the row.
+// kPa), else an input Error naming the row (the first such line).
 SampleFile ReadElongation(const std::string& path);
 
 // Commanded pressures -> mean tip, one pair per distinct commanded pressure

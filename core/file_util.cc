@@ -4,29 +4,111 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
 namespace softik {
 
-std::string ReadFileOrThrow(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw FileError(path, 0, 0, "is a directory, not a file");
+namespace {
+
+// What a non-regular file is, for the message that refuses it.
+const char* FileTypeName(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  return "not a regular file";
+}
+
+}  // namespace
+
+int OpenInputFile(const std::string& path) {
+  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    struct stat st {};
+    if (err == ENXIO || (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))) {
+      throw FileError(path, 0, 0, std::string("is ") + FileTypeName(st.st_mode) +
+                                      ", not a regular file");
+    }
+    throw FileError(path, 0, 0, std::string("cannot open: ") + std::strerror(err));
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path, 0, 0, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw FileError(path, 0, 0, std::string("cannot open: ") + std::strerror(err));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    if (S_ISDIR(st.st_mode)) throw FileError(path, 0, 0, "is a directory, not a file");
+    throw FileError(path, 0, 0, std::string("is ") + FileTypeName(st.st_mode) +
+                                    ", not a regular file");
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  return fd;
+}
+
+FileReader::FileReader(const std::string& path) : path_(path), fd_(OpenInputFile(path)) {}
+
+FileReader::~FileReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::size_t FileReader::Read(char* buffer, std::size_t size) {
+  while (true) {
+    const ssize_t n = ::read(fd_, buffer, size);
+    if (n >= 0) return static_cast<std::size_t>(n);
+    if (errno == EINTR) continue;
+    throw FileError(path_, 0, 0, std::string("cannot read: ") + std::strerror(errno));
+  }
+}
+
+std::string ReadFileOrThrow(const std::string& path) {
+  FileReader in(path);
+  std::string out;
+  std::size_t used = 0;
+  while (true) {
+    if (out.size() - used < 65536) out.resize(std::max<std::size_t>(out.size() * 2, used + 65536));
+    const std::size_t n = in.Read(out.data() + used, out.size() - used);
+    if (n == 0) break;
+    used += n;
+  }
+  out.resize(used);
+  return out;
+}
+
+void CheckOutputFile(const std::string& option, const std::string& path,
+                     const std::vector<std::pair<std::string, std::string>>& inputs) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return;
+  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+  struct stat ds {};
+  if (::stat(dir.c_str(), &ds) != 0 || !S_ISDIR(ds.st_mode)) {
+    throw InputError(option + ": '" + path + "': the directory '" + dir.string() +
+                     "' does not exist");
+  }
+  struct stat os {};
+  if (::stat(path.c_str(), &os) != 0) return;  // a new file is no input
+  for (const auto& [name, input] : inputs) {
+    struct stat is {};
+    if (input.empty() || ::stat(input.c_str(), &is) != 0) continue;
+    if (is.st_dev == os.st_dev && is.st_ino == os.st_ino) {
+      throw InputError(option + " '" + path + "' is the same file as " + name + " '" + input +
+                       "'; refusing to overwrite an input");
+    }
+  }
 }
 
 namespace {
@@ -82,7 +164,12 @@ void WriteFileAtomic(const std::string& path, std::string_view contents) {
   std::string tmpl = (dir / ("." + target.filename().string() + ".tmpXXXXXX")).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) {
-    throw RuntimeError(path + ": cannot create a temporary file: " + std::strerror(errno));
+    const int err = errno;
+    if (err == ENOENT || err == ENOTDIR) {
+      throw InputError(path + ": cannot write: the directory '" + dir.string() +
+                       "' does not exist");
+    }
+    throw RuntimeError(path + ": cannot create a temporary file: " + std::strerror(err));
   }
   bool ok = WriteAll(fd, contents);
   const int saved = errno;
@@ -189,6 +276,14 @@ std::string Sha256Hex(std::string_view bytes) {
   return s.HexDigest();
 }
 
-std::string Sha256OfFile(const std::string& path) { return Sha256Hex(ReadFileOrThrow(path)); }
+std::string Sha256OfFile(const std::string& path) {
+  FileReader in(path);
+  Sha256 s;
+  std::vector<char> buf(1 << 16);
+  while (const std::size_t n = in.Read(buf.data(), buf.size())) {
+    s.Update(reinterpret_cast<const unsigned char*>(buf.data()), n);
+  }
+  return s.HexDigest();
+}
 
 }  // namespace softik

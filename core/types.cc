@@ -19,6 +19,19 @@ bool PressureLimits::IsValid(std::string* error) const {
   return true;
 }
 
+bool PressureLimits::IsPhysical(std::string* error) const {
+  if (!IsValid(error)) return false;
+  if (min_kpa < kLowestLimitKpa || max_kpa > kHighestLimitKpa) {
+    if (error) {
+      *error = "pressure limits " + ToString() + " kPa reach beyond the physical range " +
+               PressureLimits{kLowestLimitKpa, kHighestLimitKpa}.ToString() +
+               " kPa (gauge: vacuum to 10 bar)";
+    }
+    return false;
+  }
+  return true;
+}
+
 bool PressureLimits::Contains(const Vec3& p) const {
   for (int i = 0; i < 3; ++i) {
     if (!(p[i] >= min_kpa && p[i] <= max_kpa)) return false;
@@ -66,7 +79,7 @@ PressureLimits ParseLimits(std::string_view text, std::string_view what) {
                      "'");
   }
   std::string why;
-  if (!limits.IsValid(&why)) throw InputError(std::string(what) + ": " + why);
+  if (!limits.IsPhysical(&why)) throw InputError(std::string(what) + ": " + why);
   return limits;
 }
 

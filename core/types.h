@@ -12,6 +12,14 @@ namespace softik {
 using Vec3 = Eigen::Vector3d;  // a tip (x, y, z mm) or three chamber pressures (kPa)
 using Mat3 = Eigen::Matrix3d;
 
+// The widest pressure limits softik accepts from a user or a file (--limits,
+// a model file's limits): a gauge pressure cannot be below vacuum
+// (-101.325 kPa), and 1000 kPa (10 bar, five times the paper's rig) is beyond
+// the supply of any pneumatic soft actuator softik models. A rig may bound
+// them further (the simulated rig's configuration: hw/README.md).
+inline constexpr double kLowestLimitKpa = -101.325;
+inline constexpr double kHighestLimitKpa = 1000.0;
+
 // Pressure limits [min_kpa, max_kpa]; the paper's rig: 0 to 200 kPa.
 struct PressureLimits {
   double min_kpa = 0.0;
@@ -19,6 +27,8 @@ struct PressureLimits {
 
   // True when min < max and both are finite; otherwise names the violation.
   bool IsValid(std::string* error) const;
+  // IsValid and within [kLowestLimitKpa, kHighestLimitKpa].
+  bool IsPhysical(std::string* error) const;
   double span_kpa() const { return max_kpa - min_kpa; }
   // True when every component is within [min_kpa, max_kpa] (NaN is not).
   bool Contains(const Vec3& p_kpa) const;
@@ -31,8 +41,8 @@ struct PressureLimits {
   std::string ToString() const;
 };
 
-// Parses "MIN:MAX" in kPa; throws an input Error naming `what` when malformed
-// or invalid.
+// Parses "MIN:MAX" in kPa; throws an input Error naming `what` when malformed,
+// invalid or not physical (IsPhysical).
 PressureLimits ParseLimits(std::string_view text, std::string_view what = "--limits");
 
 enum class PredictionStatus { kOk, kClamped, kUnreachable };

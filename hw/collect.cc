@@ -48,11 +48,14 @@ struct Resume {
   CollectSink* sink = nullptr;
   std::size_t skip = 0;
   std::size_t index = 0;  // rows visited so far, skipped ones included
+  bool replayed = true;   // every skipped row so far was replayed by the rig
 };
 
 void Measure(Rig& rig, const Vec3& p_kpa, long rep, SampleFile* out, Progress* bar,
              Resume* resume) {
   if (resume->index++ < resume->skip) {
+    if (resume->replayed) resume->replayed = rig.Replay(p_kpa);
+    if (resume->index == resume->skip && resume->replayed) resume->sink->ClockContinues();
     bar->Tick();
     return;
   }

@@ -66,13 +66,20 @@ class CollectSink {
   virtual std::size_t Begin(const std::vector<std::string>& comments) = 0;
   // Each new row as soon as it is measured.
   virtual void Row(const SampleRow& row) = 0;
+  // Called after Begin when the rig replayed every skipped row
+  // (Rig::Replay), so that its state and clock are as if it had measured
+  // them: a new row's t_s then continues the earlier run's as it is.
+  virtual void ClockContinues() {}
 };
 
 // Run the protocols on `rig`; throw an input Error if the protocol is invalid
 // or reaches beyond rig.limits(), and pass on the rig's errors. Rows are in
 // measurement order; rep counts passes from 1. With a `sink`, the rows it
 // already holds are skipped (the first new point is approached from vented),
-// each new row goes to it, and the result holds only the new rows.
+// each new row goes to it, and the result holds only the new rows. A rig
+// that can (Rig::Replay: the simulated one) replays the skipped rows first,
+// so a resumed collection measures what an uninterrupted one would have;
+// otherwise the first new point is approached from vented.
 SampleFile CollectElongation(Rig& rig, const ElongationProtocol& protocol,
                              CollectSink* sink = nullptr);
 SampleFile CollectGrid(Rig& rig, const GridProtocol& protocol, CollectSink* sink = nullptr);

@@ -161,6 +161,7 @@ void ProtocolRig::Connect(std::unique_ptr<FdLineChannel> channel) {
   const Clock::time_point deadline =
       Clock::now() + std::chrono::milliseconds(options_.connect_timeout_ms);
   protocol::Reply hello;
+  const std::uint64_t bad_before = stats_.bad_checksums;
   while (true) {
     try {
       hello = TransactLocked(protocol::Request(protocol::Verb::kHello), 1,
@@ -168,6 +169,13 @@ void ProtocolRig::Connect(std::unique_ptr<FdLineChannel> channel) {
       break;
     } catch (const Error& e) {
       if (lost_) throw RuntimeError(lost_reason_ + ", before it answered HELLO");
+      if (Clock::now() >= deadline && stats_.bad_checksums > bad_before) {
+        throw RuntimeError(what_ + ": replies arrived with bad checksums (" +
+                           std::to_string(stats_.bad_checksums - bad_before) +
+                           " lines to HELLO within " + std::to_string(options_.connect_timeout_ms) +
+                           " ms, none valid): does the device compute PROTOCOL.md's CRC-16, "
+                           "at the right speed?");
+      }
       if (Clock::now() >= deadline) {
         throw RuntimeError(what_ + ": no answer to HELLO within " +
                            std::to_string(options_.connect_timeout_ms) + " ms (" + e.what() +
@@ -292,6 +300,7 @@ protocol::Reply ProtocolRig::TransactLocked(const protocol::Request& request, in
   if (lost_) throw RuntimeError(lost_reason_);
   if (!channel_) throw RuntimeError(what_ + ": not connected");
   const std::string name(request.name());
+  std::uint64_t bad_checksums = 0;  // lines of this exchange that failed their CRC
   for (int attempt = 0; attempt < attempts; ++attempt) {
     if (attempt > 0) ++stats_.retries;
     if (next_seq_ == 0) next_seq_ = 1;
@@ -313,6 +322,10 @@ protocol::Reply ProtocolRig::TransactLocked(const protocol::Request& request, in
       protocol::Reply reply;
       if (!protocol::DecodeReply(line, &reply, &error)) {
         ++stats_.garbled_lines;
+        if (error.find("checksum") != std::string::npos) {
+          ++stats_.bad_checksums;
+          ++bad_checksums;
+        }
         continue;
       }
       if (reply.kind == protocol::Reply::Kind::kEvent) {
@@ -368,6 +381,11 @@ protocol::Reply ProtocolRig::TransactLocked(const protocol::Request& request, in
       return reply;
     }
   next_attempt:;
+  }
+  if (bad_checksums > 0) {
+    throw RuntimeError(what_ + ": no valid reply to " + name + " after " + std::to_string(attempts) +
+                       " attempt(s) of " + std::to_string(timeout_ms) + " ms: replies arrived with bad checksums (" +
+                       std::to_string(bad_checksums) + " lines)");
   }
   throw RuntimeError(what_ + ": no valid reply to " + name + " after " + std::to_string(attempts) +
                      " attempt(s) of " + std::to_string(timeout_ms) + " ms");

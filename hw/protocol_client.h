@@ -73,6 +73,7 @@ struct ProtocolStats {
   std::uint64_t requests = 0;       // lines sent, retries included
   std::uint64_t retries = 0;
   std::uint64_t garbled_lines = 0;  // failed CRC or syntax
+  std::uint64_t bad_checksums = 0;  // of those, lines whose checksum was missing or wrong
   std::uint64_t stale_replies = 0;  // a reply to an earlier attempt
   std::uint64_t heartbeats = 0;
   std::uint64_t events = 0;         // EVT lines

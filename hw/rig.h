@@ -40,6 +40,16 @@ class Rig {
   virtual Vec3 MeasureTip() = 0;
   // Vents every chamber (0 kPa gauge, or the lower limit if that is above 0).
   virtual void Vent() = 0;
+  // Does to the rig's state (hysteresis, noise streams, clock) exactly what
+  // SetPressures(p_kpa), MeasureTip() and ReadPressures() would, without
+  // the measurements being kept, and returns true; a resumed collection
+  // (hw/collect.h) replays the rows measured before the stop so that it
+  // continues as an uninterrupted run would. A physical rig cannot: false
+  // (the default), and nothing is commanded.
+  virtual bool Replay(const Vec3& p_kpa) {
+    (void)p_kpa;
+    return false;
+  }
   // Time since the rig was made, s: wall-clock time by default; the simulated
   // rig reports its own simulated clock, so its files are reproducible.
   virtual double ElapsedSeconds() const {

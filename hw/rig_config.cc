@@ -10,6 +10,7 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/types.h"
 
 namespace softik {
 namespace {
@@ -156,6 +157,11 @@ bool RigConfig::IsValid(std::string* error) const {
     return Fail(error, "pressure.ripple_kpa must be in [0, 50]");
   }
   if (!NonNegative(p.sensor_noise_kpa)) return Fail(error, "pressure.sensor_noise_kpa must be >= 0");
+  if (!std::isfinite(p.min_kpa) || !std::isfinite(p.max_kpa) || !(p.min_kpa < p.max_kpa) ||
+      p.min_kpa < kLowestLimitKpa || p.max_kpa > kHighestLimitKpa) {
+    return Fail(error, "pressure: need " + FormatDouble(kLowestLimitKpa) + " <= min_kpa < max_kpa <= " +
+                           FormatDouble(kHighestLimitKpa));
+  }
   if (!NonNegative(camera.noise_mm)) return Fail(error, "camera.noise_mm must be >= 0");
   if (!NonNegative(timing.settle_s) || !NonNegative(timing.measure_s)) {
     return Fail(error, "timing.settle_s and measure_s must be >= 0");
@@ -244,7 +250,9 @@ RigConfig ParseRigConfig(const std::string& path, std::string_view text) {
        {{"play_widths_kpa", nums(&c.pressure.play_widths_kpa)},
         {"play_weights", nums(&c.pressure.play_weights)},
         {"ripple_kpa", num(&c.pressure.ripple_kpa)},
-        {"sensor_noise_kpa", num(&c.pressure.sensor_noise_kpa)}}},
+        {"sensor_noise_kpa", num(&c.pressure.sensor_noise_kpa)},
+        {"min_kpa", num(&c.pressure.min_kpa)},
+        {"max_kpa", num(&c.pressure.max_kpa)}}},
       {"camera", {{"noise_mm", num(&c.camera.noise_mm)}}},
       {"timing", {{"settle_s", num(&c.timing.settle_s)}, {"measure_s", num(&c.timing.measure_s)}}},
       {"solver",
@@ -304,7 +312,9 @@ std::string RigConfigToJson(const RigConfig& c) {
   j["pressure"] = {{"play_widths_kpa", p.play_widths_kpa},
                    {"play_weights", p.play_weights},
                    {"ripple_kpa", p.ripple_kpa},
-                   {"sensor_noise_kpa", p.sensor_noise_kpa}};
+                   {"sensor_noise_kpa", p.sensor_noise_kpa},
+                   {"min_kpa", p.min_kpa},
+                   {"max_kpa", p.max_kpa}};
   j["camera"] = {{"noise_mm", c.camera.noise_mm}};
   j["timing"] = {{"settle_s", c.timing.settle_s}, {"measure_s", c.timing.measure_s}};
   j["solver"] = {{"elements", c.solver.elements},

@@ -65,6 +65,10 @@ struct RigPressure {
   std::vector<double> play_weights = {0.3, 0.4, 0.3};      // sum to 1
   double ripple_kpa = 1.5;         // amplitude of the PWM ripple at a measurement
   double sensor_noise_kpa = 0.3;   // standard deviation of each sensor reading
+  // The physical range of the simulated valves (vacuum ejector to supply),
+  // kPa gauge: --limits beyond it are refused before anything is commanded.
+  double min_kpa = -50.0;
+  double max_kpa = 300.0;
 };
 
 struct RigCamera {

@@ -19,6 +19,14 @@ const RigConfig& Checked(const RigConfig& config, const SimRigOptions& options) 
   std::string error;
   if (!config.IsValid(&error)) throw InputError("rig configuration: " + error);
   if (!options.IsValid(&error)) throw InputError("simulated rig: " + error);
+  // Limits the valves cannot realise are refused before anything is commanded.
+  if (options.limits.min_kpa < config.pressure.min_kpa ||
+      options.limits.max_kpa > config.pressure.max_kpa) {
+    throw InputError("--limits: " + options.limits.ToString() +
+                     " kPa reach beyond the simulated rig's physical range " +
+                     PressureLimits{config.pressure.min_kpa, config.pressure.max_kpa}.ToString() +
+                     " kPa (pressure.min_kpa and max_kpa of its configuration)");
+  }
   return config;
 }
 
@@ -105,6 +113,13 @@ Vec3 SimRig::ReadPressures() {
   Vec3 p = instant_kpa_;
   for (int i = 0; i < 3; ++i) p[i] += config_.pressure.sensor_noise_kpa * rng_.Normal();
   return p;
+}
+
+bool SimRig::Replay(const Vec3& p_kpa) {
+  SetPressures(p_kpa);
+  MeasureTip();
+  ReadPressures();
+  return true;
 }
 
 Vec3 SimRig::EquilibriumTip(const Vec3& p_kpa) {

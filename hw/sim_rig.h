@@ -35,7 +35,8 @@ struct SimRigOptions {
 
 class SimRig final : public Rig {
  public:
-  // Throws an input Error if the configuration or options are invalid.
+  // Throws an input Error if the configuration or options are invalid, or the
+  // limits reach beyond the configuration's pressure.min_kpa:max_kpa.
   SimRig(const RigConfig& config, const SimRigOptions& options);
 
   const PressureLimits& limits() const override { return options_.limits; }
@@ -47,6 +48,10 @@ class SimRig final : public Rig {
   // Realised pressures at the last measurement (with ripple) plus sensor
   // noise, kPa; the realised pressures exactly when ideal.
   Vec3 ReadPressures() override;
+  // SetPressures, MeasureTip and ReadPressures with the results dropped:
+  // the rig's state after replaying a collection's rows is the state after
+  // measuring them.
+  bool Replay(const Vec3& p_kpa) override;
   // Equilibrium marker under the realised pressure plus a fresh PWM ripple
   // sample (one Newton step from the settled equilibrium, RodModel::MarkerNear),
   // plus camera noise, mm. Advances the clock by timing.measure_s.

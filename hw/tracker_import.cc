@@ -188,14 +188,23 @@ ViewAxes ParseViewAxes(std::string_view text, std::string_view what) {
   return v;
 }
 
-std::vector<ScheduleRow> ReadSchedule(const std::string& path) {
-  const CsvTable table = CsvTable::Read(path);
+std::vector<ScheduleRow> ReadSchedule(const std::string& path, const PressureLimits& limits) {
+  CsvReader table(path);
   const int c1 = table.Require("p1_kpa"), c2 = table.Require("p2_kpa"), c3 = table.Require("p3_kpa");
   const int ct = table.Find("t_s"), cr = table.Find("rep");
   std::vector<ScheduleRow> rows;
-  for (const CsvTable::Row& r : table.rows()) {
+  for (CsvReader::Row r; table.Next(&r);) {
     ScheduleRow s;
     s.pressures_kpa = Vec3(table.Number(r, c1), table.Number(r, c2), table.Number(r, c3));
+    for (const int c : {c1, c2, c3}) {
+      const double p = table.Number(r, c);
+      if (p < limits.min_kpa || p > limits.max_kpa) {
+        throw FileError(path, r.line, r.cols[c],
+                        "column '" + table.header()[c] + "': " + FormatDouble(p) +
+                            " kPa is outside the limits " + limits.ToString() +
+                            " kPa (--limits)");
+      }
+    }
     if (ct >= 0) {
       s.t_s = table.Number(r, ct);
       s.has_time = true;

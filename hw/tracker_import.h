@@ -60,7 +60,10 @@ struct ScheduleRow {
   bool has_rep = false;
   int line = 0;
 };
-std::vector<ScheduleRow> ReadSchedule(const std::string& path);
+// Every commanded pressure must be within `limits` (DATA.md: nothing outside
+// them is ever commanded), else an input Error naming file:line:col.
+std::vector<ScheduleRow> ReadSchedule(const std::string& path,
+                                      const PressureLimits& limits = PressureLimits{});
 
 struct TrackerImportOptions {
   enum class Match { kTime, kRow };

@@ -6,6 +6,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "models/cc_kinematics.h"
 #include "models/model_file.h"
@@ -70,7 +71,25 @@ AnalyticalParameters AnalyticalParameters::FromJson(const nlohmann::json& j,
   p.projected_area_mm2 = JsonNumber(j, "projected_area_mm2", path);
   if (j.contains("rotation_deg")) p.rotation_deg = JsonNumber(j, "rotation_deg", path);
   std::string why;
-  if (!p.IsValid(&why)) throw FileError(path, 0, 0, "model file: " + why);
+  if (!p.IsValid(&why)) throw ModelFileError(path, j, nullptr, why);
+  // Beyond these no actuator is described (calibrate fits k and l0 within
+  // the same bounds, CalibrationOptions), and eqs. (19)-(21) overflow.
+  struct Bound {
+    const char* key;
+    double value, lo, hi;
+  };
+  for (const Bound& b : {Bound{"k_per_mpa", p.k_per_mpa, 1e-3, 1e3},
+                         Bound{"l0_mm", p.l0_mm, 1.0, 1e4},
+                         Bound{"d_mm", p.d_mm, 0.0, 1e3},
+                         Bound{"cap_mm", p.cap_mm, 0.0, 1e4},
+                         Bound{"chamber_area_mm2", p.chamber_area_mm2, 0.0, 1e6},
+                         Bound{"projected_area_mm2", p.projected_area_mm2, 0.0, 1e6}}) {
+    if (b.value < b.lo || b.value > b.hi) {
+      throw ModelFileError(path, j, b.key,
+                           FormatDouble(b.value) + " is not physical (expected " +
+                               FormatDouble(b.lo) + " to " + FormatDouble(b.hi) + ")");
+    }
+  }
   return p;
 }
 

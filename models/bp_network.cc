@@ -18,20 +18,28 @@ Error BodyError(const std::string& path, const std::string& what) {
   return FileError(path, 0, 0, "model file: network: " + what);
 }
 
-// A JSON array of `n` finite numbers.
+// A finite number of magnitude at most kMaxNetworkParameter.
+bool Physical(const nlohmann::json& x) {
+  return x.is_number() && std::isfinite(x.get<double>()) &&
+         std::abs(x.get<double>()) <= kMaxNetworkParameter;
+}
+
+const std::string& Bound() {
+  static const std::string s = "must hold finite numbers of magnitude at most 1e6";
+  return s;
+}
+
+// A JSON array of `n` finite numbers within kMaxNetworkParameter.
 std::vector<double> ReadNumbers(const nlohmann::json& j, const char* key, std::size_t n,
                                 const std::string& path) {
   const auto& a = JsonMember(j, key, path);
   if (!a.is_array() || a.size() != n) {
-    throw BodyError(path, std::string("'") + key + "' must be an array of " + std::to_string(n) +
-                              " numbers");
+    throw ModelFileError(path, j, key, "must be an array of " + std::to_string(n) + " numbers");
   }
   std::vector<double> out;
   out.reserve(n);
   for (const auto& x : a) {
-    if (!x.is_number() || !std::isfinite(x.get<double>())) {
-      throw BodyError(path, std::string("'") + key + "' must hold finite numbers");
-    }
+    if (!Physical(x)) throw ModelFileError(path, x, nullptr, Bound());
     out.push_back(x.get<double>());
   }
   return out;
@@ -48,16 +56,15 @@ void ReadMatrix(const nlohmann::json& j, const char* key, std::size_t rows, std:
   const auto& a = JsonMember(j, key, path);
   const std::string shape = std::to_string(rows) + " x " + std::to_string(cols);
   if (!a.is_array() || a.size() != rows) {
-    throw BodyError(path, std::string("'") + key + "' must be a " + shape + " array");
+    throw ModelFileError(path, j, key, "must be a " + shape + " array");
   }
   for (const auto& row : a) {
     if (!row.is_array() || row.size() != cols) {
-      throw BodyError(path, std::string("'") + key + "' must be a " + shape + " array");
+      throw ModelFileError(path, row, nullptr, "must be an array of " + std::to_string(cols) +
+                                                   " numbers (" + key + " is " + shape + ")");
     }
     for (const auto& x : row) {
-      if (!x.is_number() || !std::isfinite(x.get<double>())) {
-        throw BodyError(path, std::string("'") + key + "' must hold finite numbers");
-      }
+      if (!Physical(x)) throw ModelFileError(path, x, nullptr, Bound());
       out->push_back(x.get<double>());
     }
   }
@@ -293,7 +300,7 @@ void BpNetwork::ToJson(nlohmann::json* j) const {
 BpNetwork BpNetwork::FromJson(const nlohmann::json& j, const std::string& path) {
   const auto& h = JsonMember(j, "hidden", path);
   if (!h.is_number_integer() || h.get<long long>() < 1 || h.get<long long>() > 100000) {
-    throw BodyError(path, "'hidden' must be an integer in [1, 100000]");
+    throw ModelFileError(path, j, "hidden", "must be an integer in [1, 100000]");
   }
   const int m = static_cast<int>(h.get<long long>());
   if (j.value("activation", std::string("sigmoid")) != "sigmoid" ||
@@ -306,7 +313,7 @@ BpNetwork BpNetwork::FromJson(const nlohmann::json& j, const std::string& path) 
   out.mean = ReadVec3(j, "output_mean", path);
   out.stddev = ReadVec3(j, "output_stddev", path);
   std::string why;
-  if (!in.IsValid(&why) || !out.IsValid(&why)) throw BodyError(path, why);
+  if (!in.IsValid(&why) || !out.IsValid(&why)) throw ModelFileError(path, j, nullptr, why);
   std::vector<double> params;
   params.reserve(static_cast<std::size_t>(BpNumParameters(m)));
   ReadMatrix(j, "v", static_cast<std::size_t>(m), 3, path, &params);
@@ -323,7 +330,7 @@ BpNetwork BpNetwork::FromJson(const nlohmann::json& j, const std::string& path) 
     range.min = ReadVec3(j, "input_min", path);
     range.max = ReadVec3(j, "input_max", path);
     if (!(range.min.array() <= range.max.array()).all()) {
-      throw BodyError(path, "'input_min' must not exceed 'input_max'");
+      throw ModelFileError(path, j, "input_min", "must not exceed input_max");
     }
     net.set_input_range(range);
   }

@@ -19,6 +19,12 @@
 
 namespace softik {
 
+// The largest magnitude a network file may give any number of a network
+// (weights, biases, standardisation means and deviations): a trained network
+// of standardised data has weights of order 1 to 100, and beyond this the
+// sigmoids are steps and the outputs overflow the pressure range.
+inline constexpr double kMaxNetworkParameter = 1e6;
+
 // z = (raw - mean) / stddev, per component.
 struct Standardisation {
   Vec3 mean = Vec3::Zero();

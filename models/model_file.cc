@@ -3,6 +3,9 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
+#include <string_view>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -112,11 +115,134 @@ class JsonErrorLocator : public nlohmann::json_sax<nlohmann::json> {
   std::size_t offset = 0;
 };
 
+// RFC 6901: '~' is written "~0" and '/' "~1" in a pointer's reference tokens.
+std::string EscapePointerToken(std::string_view token) {
+  std::string out;
+  for (char c : token) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Finds the first key repeated within one object, as the JSON pointer of its
+// second occurrence.
+class DuplicateKeyFinder : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  bool null() override { return Value(); }
+  bool boolean(bool) override { return Value(); }
+  bool number_integer(number_integer_t) override { return Value(); }
+  bool number_unsigned(number_unsigned_t) override { return Value(); }
+  bool number_float(number_float_t, const string_t&) override { return Value(); }
+  bool string(string_t&) override { return Value(); }
+  bool binary(binary_t&) override { return Value(); }
+  bool start_object(std::size_t) override {
+    Value();
+    frames_.push_back({true, {}, "", 0});
+    return true;
+  }
+  bool key(string_t& k) override {
+    Frame& f = frames_.back();
+    f.token = k;
+    if (!f.keys.insert(k).second) {
+      duplicate = Pointer();
+      return false;
+    }
+    return true;
+  }
+  bool end_object() override {
+    frames_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    Value();
+    frames_.push_back({false, {}, "", 0});
+    return true;
+  }
+  bool end_array() override {
+    frames_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
+  }
+  std::string duplicate;  // empty: none
+
+ private:
+  struct Frame {
+    bool object;
+    std::set<std::string> keys;
+    std::string token;  // current key, or the index of the current element
+    std::size_t index;
+  };
+  // Called for every value: in an array it advances the element index.
+  bool Value() {
+    if (!frames_.empty() && !frames_.back().object) {
+      frames_.back().token = std::to_string(frames_.back().index++);
+    }
+    return true;
+  }
+  std::string Pointer() const {
+    std::string p;
+    for (const Frame& f : frames_) p += "/" + EscapePointerToken(f.token);
+    return p;
+  }
+  std::vector<Frame> frames_;
+};
+
+// The model file being read on this thread, for JsonPointer.
+thread_local const nlohmann::json* g_model_root = nullptr;
+
+class ModelRootScope {
+ public:
+  explicit ModelRootScope(const nlohmann::json& root) : saved_(g_model_root) { g_model_root = &root; }
+  ~ModelRootScope() { g_model_root = saved_; }
+  ModelRootScope(const ModelRootScope&) = delete;
+  ModelRootScope& operator=(const ModelRootScope&) = delete;
+
+ private:
+  const nlohmann::json* saved_;
+};
+
+// The pointer from `at` to `node`, appended to *out; false when `node` is not
+// within `at`.
+bool FindPointer(const nlohmann::json& at, const nlohmann::json* node, std::string* out) {
+  if (&at == node) return true;
+  const std::size_t mark = out->size();
+  if (at.is_object()) {
+    for (auto it = at.begin(); it != at.end(); ++it) {
+      *out += "/" + EscapePointerToken(it.key());
+      if (FindPointer(it.value(), node, out)) return true;
+      out->resize(mark);
+    }
+  } else if (at.is_array()) {
+    for (std::size_t i = 0; i < at.size(); ++i) {
+      *out += "/" + std::to_string(i);
+      if (FindPointer(at[i], node, out)) return true;
+      out->resize(mark);
+    }
+  }
+  return false;
+}
+
 // Parses a model file's JSON; an input Error "path:line:col: ..." when it is
-// not JSON.
+// not JSON, "path: ... repeats the key POINTER" when an object names a key
+// twice (nlohmann would keep the last silently).
 nlohmann::json ParseModelJson(const std::string& path, const std::string& text) {
   try {
-    return nlohmann::json::parse(text);
+    nlohmann::json j = nlohmann::json::parse(text);
+    DuplicateKeyFinder dup;
+    nlohmann::json::sax_parse(text, &dup);
+    if (!dup.duplicate.empty()) {
+      throw FileError(path, 0, 0, "model file: the key " + dup.duplicate +
+                                      " appears twice in one object");
+    }
+    return j;
   } catch (const nlohmann::json::exception&) {
     JsonErrorLocator where;
     nlohmann::json::sax_parse(text, &where);
@@ -139,17 +265,28 @@ std::unique_ptr<ForwardModel> LoadForwardModel(const std::string& kind, const nl
   return it->second(body, path);
 }
 
+std::string JsonPointer(const nlohmann::json& node, const char* key) {
+  std::string p;
+  if (g_model_root != nullptr) FindPointer(*g_model_root, &node, &p);
+  if (key != nullptr) p += "/" + EscapePointerToken(key);
+  return p;
+}
+
+Error ModelFileError(const std::string& path, const nlohmann::json& node, const char* key,
+                     const std::string& what) {
+  return FileError(path, 0, 0, "model file: " + JsonPointer(node, key) + ": " + what);
+}
+
 const nlohmann::json& JsonMember(const nlohmann::json& j, const char* key, const std::string& path) {
-  if (!j.is_object() || !j.contains(key)) {
-    throw FileError(path, 0, 0, std::string("model file: missing '") + key + "'");
-  }
+  if (!j.is_object()) throw ModelFileError(path, j, nullptr, "must be an object");
+  if (!j.contains(key)) throw ModelFileError(path, j, key, "missing");
   return j.at(key);
 }
 
 double JsonNumber(const nlohmann::json& j, const char* key, const std::string& path) {
   const auto& v = JsonMember(j, key, path);
   if (!v.is_number() || !std::isfinite(v.get<double>())) {
-    throw FileError(path, 0, 0, std::string("model file: '") + key + "' must be a finite number");
+    throw ModelFileError(path, j, key, "must be a finite number");
   }
   return v.get<double>();
 }
@@ -187,12 +324,13 @@ void SaveModel(const std::string& path, const InverseModel& model, const Provena
 LoadedModel LoadModel(const std::string& path) {
   const std::string text = ReadFileOrThrow(path);
   const nlohmann::json j = ParseModelJson(path, text);
+  const ModelRootScope root(j);
   if (!j.is_object() || j.value("format", std::string()) != "softik-model") {
     throw FileError(path, 0, 0, "not a softik model file (no \"format\": \"softik-model\")");
   }
   const auto& version = JsonMember(j, "format_version", path);
   if (!version.is_number_integer() || version.get<long long>() < 1) {
-    throw FileError(path, 0, 0, "model file: 'format_version' must be an integer >= 1");
+    throw ModelFileError(path, j, "format_version", "must be an integer >= 1");
   }
   if (version.get<long long>() > kModelFormatVersion) {
     throw FileError(path, 0, 0,
@@ -201,7 +339,7 @@ LoadedModel LoadModel(const std::string& path) {
                         std::to_string(kModelFormatVersion) + "); upgrade softik");
   }
   const auto& kind = JsonMember(j, "kind", path);
-  if (!kind.is_string()) throw FileError(path, 0, 0, "model file: 'kind' must be a string");
+  if (!kind.is_string()) throw ModelFileError(path, j, "kind", "must be a string");
   const auto it = Loaders().find(kind.get<std::string>());
   if (it == Loaders().end()) {
     throw FileError(path, 0, 0, "unknown model kind '" + kind.get<std::string>() + "'");
@@ -209,7 +347,7 @@ LoadedModel LoadModel(const std::string& path) {
   const auto& lim = JsonMember(j, "limits", path);
   PressureLimits limits{JsonNumber(lim, "min_kpa", path), JsonNumber(lim, "max_kpa", path)};
   std::string why;
-  if (!limits.IsValid(&why)) throw FileError(path, 0, 0, "model file: " + why);
+  if (!limits.IsPhysical(&why)) throw ModelFileError(path, lim, nullptr, why);
 
   LoadedModel out;
   try {
@@ -225,6 +363,12 @@ LoadedModel LoadModel(const std::string& path) {
     out.model = it->second(JsonMember(j, "model", path), limits, path);
   } catch (const nlohmann::json::exception& e) {
     throw FileError(path, 0, 0, std::string("model file: malformed body: ") + e.what());
+  } catch (const Error& e) {
+    // A body the model's own constructor refuses (its parameters are
+    // checked there too): name the file.
+    const std::string what = e.what();
+    if (what.rfind(path + ":", 0) == 0) throw;
+    throw FileError(path, 0, 0, "model file: " + what);
   }
   return out;
 }

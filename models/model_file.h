@@ -1,7 +1,11 @@
 // The model file: JSON with an envelope (format version, kind, name, pressure
 // limits, provenance) around the kind-specific body. LoadModel is the one
-// place that knows every kind; a corrupt file, an unknown kind or a newer
-// format version is refused with an input Error naming the file.
+// place that knows every kind; a corrupt file, an unknown kind, a newer
+// format version, a repeated key, wrong content (named by its JSON pointer)
+// or parameters no physical model has (limits beyond core/types.h's bounds,
+// network weights beyond kMaxNetworkParameter, analytical parameters outside
+// AnalyticalParameters::IsPhysical) are refused with an input Error naming
+// the file.
 //
 //   SaveModel("bp.json", *model, provenance);
 //   LoadedModel m = LoadModel("bp.json");
@@ -13,6 +17,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "core/error.h"
 #include "models/inverse_model.h"
 
 namespace softik {
@@ -48,8 +53,17 @@ std::unique_ptr<ForwardModel> LoadForwardModel(const std::string& kind, const nl
                                                const std::string& path);
 
 // Helpers for kind-specific loaders: read a required member, throwing an
-// input Error "path: model file: ..." when it is missing or of the wrong type.
+// input Error "path: model file: /json/pointer: ..." (RFC 6901, e.g.
+// /model/network/b) when it is missing or of the wrong type.
 double JsonNumber(const nlohmann::json& j, const char* key, const std::string& path);
 const nlohmann::json& JsonMember(const nlohmann::json& j, const char* key, const std::string& path);
+
+// The JSON pointer of `node` within the model file LoadModel is reading on
+// this thread ("/model/network/b"), of its member `key` when given; the key
+// alone ("/b") outside LoadModel.
+std::string JsonPointer(const nlohmann::json& node, const char* key = nullptr);
+// An input Error "path: model file: POINTER: what" for a kind-specific loader.
+Error ModelFileError(const std::string& path, const nlohmann::json& node, const char* key,
+                     const std::string& what);
 
 }  // namespace softik

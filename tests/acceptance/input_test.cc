@@ -233,7 +233,7 @@ TEST(AcceptanceInput, UnwritableOutputsFailWholeOrNotAtAll) {
   std::filesystem::create_directory(dir.path() / "out_dir");
   WriteText(dir / "out_dir/keep.txt", "x");
   const auto before = Listing(dir.path());
-  ExpectError(RunSoftik("predict --model an.json --targets t.csv --out no/such/dir/p.csv", dir.path()), 1,
+  ExpectError(RunSoftik("predict --model an.json --targets t.csv --out no/such/dir/p.csv", dir.path()), 2,
               "no/such/dir/p.csv", "missing directory");
   ExpectError(RunSoftik("predict --model an.json --targets t.csv --out out_dir", dir.path()), 1, "out_dir",
               "output is a directory");

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "test_util.h"
 
 namespace softik {
 namespace {
@@ -104,6 +105,57 @@ TEST(CsvWriter, WritesCommentsHeaderRowsAndChecksFieldCounts) {
   EXPECT_EQ(w.str(), "# softik test\na,b\n1.5,ok\n");
   w.Add(1.0);
   EXPECT_THROW(w.EndRow(), Error);
+}
+
+}  // namespace
+}  // namespace softik
+
+namespace softik {
+namespace {
+
+// Rows as CsvReader streams them from a file, and as CsvTable parses the
+// same text: lines that span the reader's 64 KiB blocks, a CRLF split
+// between two blocks, a BOM, comments anywhere.
+TEST(CsvReader, StreamsAFileAsCsvTableParsesIt) {
+  testing::ScratchDir dir;
+  std::string text = "\xEF\xBB\xBF# head\r\na,b\r\n";
+  for (int i = 0; text.size() < 300000; ++i) {
+    text += std::to_string(i) + "," + std::string(static_cast<std::size_t>(i % 97), ' ') + "x" +
+            std::to_string(i) + (i % 3 == 0 ? "\r\n" : i % 3 == 1 ? "\n" : "\r");
+    if (i % 1000 == 0) text += "# comment " + std::to_string(i) + "\n";
+    // Put a CRLF exactly across the first block boundary.
+    if (text.size() < 65536 && text.size() + 200 > 65536) text += std::string(65535 - text.size(), ' ') + "\r\n";
+  }
+  testing::WriteText(dir / "big.csv", text);
+  const CsvTable table = CsvTable::Parse(dir / "big.csv", text);
+  CsvReader reader(dir / "big.csv");
+  EXPECT_EQ(reader.header(), table.header());
+  CsvReader::Row row;
+  std::size_t n = 0;
+  while (reader.Next(&row)) {
+    ASSERT_LT(n, table.rows().size());
+    EXPECT_EQ(row.line, table.rows()[n].line);
+    EXPECT_EQ(row.fields, table.rows()[n].fields);
+    EXPECT_EQ(row.cols, table.rows()[n].cols);
+    ++n;
+  }
+  EXPECT_EQ(n, table.rows().size());
+  EXPECT_EQ(reader.rows_read(), n);
+  EXPECT_EQ(reader.comments(), table.comments());
+}
+
+TEST(CsvReader, StopsAtTheFirstBadLine) {
+  testing::ScratchDir dir;
+  testing::WriteText(dir / "f.csv", "a,b\n1,2\n3\n4,5\n");
+  CsvReader reader(dir / "f.csv");
+  CsvReader::Row row;
+  ASSERT_TRUE(reader.Next(&row));
+  try {
+    reader.Next(&row);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("f.csv:3:"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

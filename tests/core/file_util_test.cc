@@ -1,5 +1,8 @@
 #include "core/file_util.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -35,6 +38,60 @@ TEST(WriteFileAtomic, FailsCleanlyInAMissingDirectory) {
     EXPECT_EQ(e.exit_status(), 1);
   }
   EXPECT_EQ(dir.FileCount(), 0u);
+}
+
+}  // namespace
+}  // namespace softik
+
+namespace softik {
+namespace {
+
+TEST(OpenInputFile, RefusesAFifoAtOnceAndReadsRegularFiles) {
+  testing::ScratchDir dir;
+  ASSERT_EQ(::mkfifo((dir / "pipe").c_str(), 0600), 0);
+  try {
+    ReadFileOrThrow(dir / "pipe");  // would block for a writer if opened plainly
+    FAIL() << "a FIFO was read";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("pipe: is a FIFO"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Sha256OfFile(dir / "pipe"), Error);
+  EXPECT_THROW(ReadFileOrThrow("/dev/null"), Error);  // a character device
+  testing::WriteText(dir / "a.txt", std::string(200000, 'x'));
+  EXPECT_EQ(ReadFileOrThrow(dir / "a.txt").size(), 200000u);
+  EXPECT_EQ(Sha256OfFile(dir / "a.txt"), Sha256Hex(std::string(200000, 'x')));
+}
+
+TEST(CheckOutputFile, RefusesAnInputUnderAnyNameAndAMissingDirectory) {
+  testing::ScratchDir dir;
+  testing::WriteText(dir / "in.csv", "a\n1\n");
+  ASSERT_EQ(::link((dir / "in.csv").c_str(), (dir / "hard.csv").c_str()), 0);
+  for (const std::string out : {dir / "in.csv", dir / "hard.csv", dir.path().string() + "/./in.csv"}) {
+    try {
+      CheckOutputFile("--out", out, {{"--data", dir / "in.csv"}});
+      FAIL() << out;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.exit_status(), 2);
+      EXPECT_NE(std::string(e.what()).find("same file as --data"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(CheckOutputFile("--out", dir / "new.csv", {{"--data", dir / "in.csv"}}));
+  EXPECT_NO_THROW(CheckOutputFile("--out", dir / "other.csv", {{"--data", ""}}));
+  try {
+    CheckOutputFile("--out", dir / "no/such/out.csv", {});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  try {
+    WriteFileAtomic(dir / "no/such/out.csv", "x");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("no/such/out.csv"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
