@@ -46,3 +46,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_rig_bench.cc)
   target_link_libraries(softik_sim_rig_bench PRIVATE softik::hw benchmark::benchmark_main)
   softik_target_defaults(softik_sim_rig_bench)
 endif()
+
+# Reading large samples files: memory per row and time (core/dataset.h).
+add_executable(softik_large_file_bench large_file_bench.cc)
+target_link_libraries(softik_large_file_bench PRIVATE softik::core benchmark::benchmark)
+softik_target_defaults(softik_large_file_bench)

@@ -349,6 +349,37 @@ def python_section(path):
     ]
 
 
+def large_file_section(path):
+    """bench/large_file_bench's figures: ReadSamples' heap per row kept and its
+    speed on 10^5 and 2*10^6 rows, and the time to report a bad line 3."""
+    g = Gbench(path)
+    if not g.runs:
+        return ["`softik_large_file_bench` did not run (large_file_bench.json missing)."]
+    lines = [
+        "`ReadSamples` streams a samples file row by row (core/csv.h CsvReader): what it holds is "
+        "the rows it keeps. Heap in use after reading minus before (glibc `mallinfo2`, small and "
+        "mmap'd blocks), per row; a bad line 3 of a 2-million-row file is reported without "
+        "reading the rest (`bench/large_file_bench.cc`).",
+        "",
+        "| figure | value | unit | target | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for rows in (100000, 2000000):
+        name = f"BM_ReadSamples/{rows}/iterations:2"
+        heap = g.counter(name, "heap_bytes_per_row")
+        rate = g.counter(name, "rows_per_s")
+        if heap:
+            h = max(heap)
+            lines.append(f"| heap kept per row, {rows} rows | {fmt(h)} | bytes | <= 300 bytes | "
+                         f"{verdict(h, 300, '<=', 'bytes')} |")
+        if rate:
+            lines.append(f"| reading speed, {rows} rows | {fmt(min(rate) / 1e6)} | million rows/s |  |  |")
+    bad = g.seconds("BM_BadLine3OfALargeFile")
+    if bad:
+        lines.append(f"| error on line 3 of a 2-million-row file | {fmt(min(bad) * 1e6)} | us |  |  |")
+    return lines
+
+
 def main():
     results = sys.argv[1]
     machine = load(os.path.join(results, "machine.json"))
@@ -409,6 +440,10 @@ def main():
     out.append("## Memory")
     out.append("")
     out.extend(memory_section(os.path.join(results, "study_time.txt")))
+    out.append("")
+    out.append("## Large files")
+    out.append("")
+    out.extend(large_file_section(os.path.join(results, "large_file_bench.json")))
     out.append("")
     out.append("## How it is measured")
     out.append("")

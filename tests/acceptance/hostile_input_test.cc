@@ -274,7 +274,7 @@ TEST(HostileInput, ImportTrackerRefusesSchedulePressuresOutsideTheLimits) {
   WriteText(dir / "sched.csv", "p1_kpa,p2_kpa,p3_kpa,t_s\n0,0,0,0\n-80,0,0,1\n0,0,0,2\n");
   ExpectError(RunBounded(import, dir.path()), 2, "sched.csv:3:1", "-80 kPa");
   WriteText(dir / "sched.csv", "p1_kpa,p2_kpa,p3_kpa,t_s\n0,0,0,0\n0,0,0,1\n0,0,1e9,2\n");
-  ExpectError(RunBounded(import, dir.path()), 2, "sched.csv:4:7", "1e9 kPa");
+  ExpectError(RunBounded(import, dir.path()), 2, "sched.csv:4:5", "1e9 kPa");
   EXPECT_FALSE(fs::exists(dir.path() / "s.csv"));
   // --limits widens them, within the physical range.
   WriteText(dir / "sched.csv", "p1_kpa,p2_kpa,p3_kpa,t_s\n0,0,0,0\n-80,0,0,1\n0,0,0,2\n");

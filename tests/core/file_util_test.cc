@@ -35,7 +35,9 @@ TEST(WriteFileAtomic, FailsCleanlyInAMissingDirectory) {
     WriteFileAtomic(dir / "no/such/dir/a.txt", "x");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_EQ(e.exit_status(), 1);
+    // The user named a directory that is not there: an input error naming it.
+    EXPECT_EQ(e.exit_status(), 2);
+    EXPECT_NE(std::string(e.what()).find("no/such/dir' does not exist"), std::string::npos) << e.what();
   }
   EXPECT_EQ(dir.FileCount(), 0u);
 }
@@ -67,7 +69,7 @@ TEST(CheckOutputFile, RefusesAnInputUnderAnyNameAndAMissingDirectory) {
   testing::ScratchDir dir;
   testing::WriteText(dir / "in.csv", "a\n1\n");
   ASSERT_EQ(::link((dir / "in.csv").c_str(), (dir / "hard.csv").c_str()), 0);
-  for (const std::string out : {dir / "in.csv", dir / "hard.csv", dir.path().string() + "/./in.csv"}) {
+  for (const std::string& out : {dir / "in.csv", dir / "hard.csv", dir.path().string() + "/./in.csv"}) {
     try {
       CheckOutputFile("--out", out, {{"--data", dir / "in.csv"}});
       FAIL() << out;

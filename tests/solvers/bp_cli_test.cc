@@ -159,7 +159,7 @@ TEST_F(BpCliTest, BadModelFilesAreRefusedWithExit2) {
        std::vector<std::pair<std::string, std::string>>{{"truncated.json", "truncated.json"},
                                                         {"newer.json", "newer"},
                                                         {"unknown.json", "unknown model kind"},
-                                                        {"broken.json", "'w'"},
+                                                        {"broken.json", "/model/network/w"},
                                                         {"nobody.json", "network"},
                                                         {"absent.json", "absent.json"}}) {
     ExpectOneLineError(RunSoftik("evaluate --model " + file + " --data samples.csv", dir_.path()),
