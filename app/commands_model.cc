@@ -74,6 +74,7 @@ struct PredictArgs {
 };
 
 void RunPredict(const PredictArgs& args) {
+  CheckOutputFile("--out", args.out_path, {{"--model", args.model_path}, {"--targets", args.targets_path}});
   const LoadedModel loaded = LoadModel(args.model_path);
   const std::vector<Target> targets = ReadTargets(args.targets_path);
   std::vector<Vec3> tips;
@@ -171,6 +172,8 @@ TrainOutcome Train(const TrainArgs& args) {
   if (it == TrainKinds().end()) {
     throw InputError("--model: unknown kind '" + args.model + "' (expected " + KindList() + ")");
   }
+  CheckOutputFile("--out", args.out_path,
+                  {{"--data", args.data_path}, {"--calibration", args.calibration_path}});
   return it->second(args);
 }
 
