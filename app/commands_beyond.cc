@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <map>
 #include <set>
 #include <string>
 
@@ -26,6 +27,7 @@
 #include "hw/sim_rig.h"
 #include "models/model_file.h"
 #include "solvers/global_init.h"
+#include "solvers/recipe.h"
 #include "solvers/train_beyond.h"
 #include "solvers/train_bp.h"
 #include "studies/beyond.h"
@@ -44,63 +46,150 @@ std::unique_ptr<Rig> Make(const RigArgs& a, std::uint64_t seed) {
 }
 
 struct BeyondTrainArgs {
-  std::string data, model, out, limits = "0:200", split = "paper";
+  std::string data, model, out, limits = "0:200", split = "paper", recipe = "softik";
   int hidden = 13, epochs = 500, members = 5, threads = 0;
   double goal = 0.01;
   std::uint64_t seed = 1;
   bool json = false;
+  bool epochs_given = false, goal_given = false;
 };
 
-void RunTrain(const BeyondTrainArgs& a) {
-  const PressureLimits limits = ParseLimits(a.limits, "--limits");
-  const SampleFile samples = ReadSamples(a.data);
-  const Pairs pairs = AverageRepetitions(samples);
-  const Split split = MakeSplit(pairs, ParseSplit(a.split));
+// Provenance and the kind's json/text: shared by the two kinds below.
+TrainOutcome Finish(const TrainArgs& args, const InverseModel& model, const NetworkTraining& t,
+                    const RecipeChoice* choice, std::size_t n_train, nlohmann::ordered_json j) {
+  Provenance prov;
+  prov.data_path = args.data_path;
+  prov.data_sha256 = Sha256OfFile(args.data_path);
+  nlohmann::ordered_json opts = TrainingOptionsJson(t, choice);
+  opts["split"] = args.split;
+  opts["limits"] = ParseLimits(args.limits).ToString();
+  if (args.model == "ensemble") opts["members"] = args.members;
+  prov.options_json = opts.dump();
+  prov.seed = args.seed;
+  SaveModel(args.out_path, model, prov);
+  j["recipe"] = std::string(ToString(t.recipe));
+  if (choice != nullptr && t.recipe == RecipeKind::kSoftik) {
+    j["input_decay"] = choice->input_decay;
+    j["recipe_iterations"] = choice->iterations;
+    j["validation_mse"] = JsonDouble(choice->validation_mse);
+  }
+  j["n_train"] = n_train;
+  j["out"] = args.out_path;
+  TrainOutcome out;
+  out.json = j;
+  out.text = model.name() + " trained on " + std::to_string(n_train) + " pairs (recipe " +
+             std::string(ToString(t.recipe)) + ") -> " + args.out_path + "\n";
+  return out;
+}
+
+// The trainer options the members or the hysteresis network train with: the
+// paper recipe's as given; the softik recipe's chosen (decay, iterations) on
+// validation rows drawn from `inputs` -> `outputs` (grouped by `groups`).
+TrainerOptions RecipeOptions(const NetworkTraining& t, const std::vector<Vec3>& inputs,
+                             const std::vector<Vec3>& outputs,
+                             const std::vector<std::size_t>* groups, RecipeChoice* choice) {
+  if (t.recipe == RecipeKind::kPaper) return t.options;
+  TrainBpNetworkRecipe(inputs, outputs, groups, t.softik, t.options, nullptr, choice);
+  return ChosenOptions(t.options, *choice);
+}
+
+}  // namespace
+
+TrainOutcome TrainEnsembleKind(const TrainArgs& args) {
+  if (args.tolerance_mm) throw InputError("--tolerance-mm is only for --model inversion");
+  const NetworkTraining t = MakeNetworkTraining(args);
+  const PressureLimits limits = ParseLimits(args.limits, "--limits");
+  EnsembleOptions eo;
+  eo.members = args.members;
+  eo.num_threads = args.threads;
+  if (std::string why; !eo.IsValid(&why)) throw InputError("--members: " + why);
+  const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
+  const Split split = MakeSplit(pairs, ParseSplit(args.split));
   const Pairs train = Subset(pairs, split.train);
-  TrainerOptions o;
-  o.hidden = a.hidden;
-  o.max_iterations = a.epochs;
-  o.goal_mse = a.goal;
-  o.seed = a.seed;
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(why);
-  std::unique_ptr<InverseModel> model;
-  nlohmann::ordered_json j;
-  if (a.model == "ensemble") {
-    EnsembleOptions eo;
-    eo.members = a.members;
-    eo.num_threads = a.threads;
-    EnsembleSummary s;
-    model = WithProgress("train", [&] { return TrainEnsemble(train, eo, o, limits, &s); });
-    j = {{"kind", "ensemble"}, {"members", s.members}, {"flag_threshold_kpa", s.flag_threshold_kpa},
-         {"seconds", s.seconds}};
-  } else if (a.model == "bp-hysteresis") {
-    std::set<std::array<double, 3>> keep;
-    for (const Vec3& p : train.pressures_kpa) keep.insert({p[0], p[1], p[2]});
-    std::vector<HistorySample> rows;
-    for (const HistorySample& h : WithHistory(samples, limits)) {
-      if (keep.count({h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]})) rows.push_back(h);
-    }
-    HysteresisSummary s;
-    model = WithProgress("train",
-                         [&] { return TrainHysteresisModel(rows, HysteresisOptions{}, o, limits, &s); });
-    j = {{"kind", "bp-hysteresis"},
-         {"offset_kpa", {s.offset_kpa[0], s.offset_kpa[1], s.offset_kpa[2]}},
-         {"delta_kpa", s.delta_kpa}, {"rows", s.rows}, {"train_loss", s.final_mse},
-         {"residual_rms_kpa", s.residual_rms_kpa}, {"seconds", s.seconds}};
-  } else {
+  RecipeChoice choice;
+  EnsembleSummary s;
+  const auto model = WithProgress("train", [&] {
+    const TrainerOptions o = RecipeOptions(t, train.tips_mm, train.pressures_kpa, nullptr, &choice);
+    return TrainEnsemble(train, eo, o, limits, &s);
+  });
+  double mean_mse = 0.0;
+  for (double m : s.member_mse) mean_mse += m / static_cast<double>(s.member_mse.size());
+  nlohmann::ordered_json j = {{"kind", "ensemble"}, {"members", s.members},
+                              {"flag_threshold_kpa", s.flag_threshold_kpa},
+                              {"iterations", t.recipe == RecipeKind::kSoftik ? choice.iterations
+                                                                             : t.options.max_iterations},
+                              {"train_loss", JsonDouble(mean_mse)}, {"seconds", s.seconds},
+                              {"termination", "members trained"}};
+  return Finish(args, *model, t, &choice, train.size(), j);
+}
+
+TrainOutcome TrainHysteresisKind(const TrainArgs& args) {
+  if (args.tolerance_mm) throw InputError("--tolerance-mm is only for --model inversion");
+  const NetworkTraining t = MakeNetworkTraining(args);
+  const PressureLimits limits = ParseLimits(args.limits, "--limits");
+  const SampleFile samples = ReadSamples(args.data_path);
+  const Pairs pairs = AverageRepetitions(samples);
+  const Split split = MakeSplit(pairs, ParseSplit(args.split));
+  const Pairs train = Subset(pairs, split.train);
+  std::set<std::array<double, 3>> keep;
+  for (const Vec3& p : train.pressures_kpa) keep.insert({p[0], p[1], p[2]});
+  std::vector<HistorySample> rows;
+  for (const HistorySample& h : WithHistory(samples, limits)) {
+    if (keep.count({h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]})) rows.push_back(h);
+  }
+  // Validation rows by command: the repetitions of one command go together.
+  std::vector<Vec3> tips, commanded;
+  std::vector<std::size_t> groups;
+  std::map<std::array<double, 3>, std::size_t> command_index;
+  for (const HistorySample& h : rows) {
+    tips.push_back(h.tip_mm);
+    commanded.push_back(h.commanded_kpa);
+    const std::array<double, 3> c = {h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]};
+    groups.push_back(command_index.emplace(c, command_index.size()).first->second);
+  }
+  if (rows.empty()) throw InputError("bp-hysteresis: no training rows");
+  RecipeChoice choice;
+  HysteresisSummary s;
+  const auto model = WithProgress("train", [&] {
+    const TrainerOptions o = RecipeOptions(t, tips, commanded, &groups, &choice);
+    return TrainHysteresisModel(rows, HysteresisOptions{}, o, limits, &s);
+  });
+  nlohmann::ordered_json j = {{"kind", "bp-hysteresis"},
+                              {"offset_kpa", {s.offset_kpa[0], s.offset_kpa[1], s.offset_kpa[2]}},
+                              {"delta_kpa", s.delta_kpa}, {"rows", s.rows},
+                              {"iterations", t.recipe == RecipeKind::kSoftik ? choice.iterations
+                                                                             : t.options.max_iterations},
+                              {"train_loss", s.final_mse},
+                              {"residual_rms_kpa", s.residual_rms_kpa}, {"seconds", s.seconds},
+                              {"termination", "alternations done"}};
+  return Finish(args, *model, t, &choice, train.size(), j);
+}
+
+namespace {
+
+// `softik beyond train`: `softik train --model ensemble|bp-hysteresis`.
+void RunTrain(const BeyondTrainArgs& a) {
+  if (a.model != "ensemble" && a.model != "bp-hysteresis") {
     throw InputError("--model must be ensemble or bp-hysteresis (got '" + a.model + "')");
   }
-  Provenance prov;
-  prov.data_path = a.data;
-  prov.data_sha256 = Sha256OfFile(a.data);
-  prov.options_json = o.ToJsonString();
-  prov.seed = a.seed;
-  SaveModel(a.out, *model, prov);
+  TrainArgs t;
+  t.data_path = a.data;
+  t.model = a.model;
+  t.out_path = a.out;
+  t.recipe = a.recipe;
+  t.hidden = a.hidden;
+  if (a.epochs_given) t.epochs = a.epochs;
+  if (a.goal_given) t.goal = a.goal;
+  t.members = a.members;
+  t.split = a.split;
+  t.seed = a.seed;
+  t.limits = a.limits;
+  t.threads = a.threads;
+  const TrainOutcome outcome = Train(t);
   if (a.json) {
-    PrintJson(j);
+    PrintJson(outcome.json);
   } else {
-    std::cout << model->name() << " trained on " << train.size() << " pairs -> " << a.out << "\n";
+    std::cout << outcome.text;
   }
 }
 
@@ -322,15 +411,21 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--model", a->model, "ensemble | bp-hysteresis")->required();
     cmd->add_option("--out", a->out, "model file to write")->required();
     cmd->add_option("--hidden", a->hidden, "hidden neurons")->capture_default_str();
-    cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
-    cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
+    cmd->add_option("--recipe", a->recipe, "softik | paper (softik train's --recipe)")
+        ->capture_default_str();
+    cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
+    cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
     cmd->add_option("--members", a->members, "ensemble members")->capture_default_str();
     cmd->add_option("--split", a->split, "paper | all")->capture_default_str();
     AddLimitsOption(cmd, &a->limits);
     AddSeedOption(cmd, &a->seed);
     AddThreadsOption(cmd, &a->threads);
     AddJsonFlag(cmd, &a->json);
-    cmd->callback([a] { RunTrain(*a); });
+    cmd->callback([a, cmd] {
+      a->epochs_given = cmd->count("--epochs") > 0;
+      a->goal_given = cmd->count("--goal") > 0;
+      RunTrain(*a);
+    });
   }
   {
     auto a = std::make_shared<DriveArgs>();
@@ -359,8 +454,10 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--algorithm", a->algorithm, "esch | crs2 | isres")->capture_default_str();
     cmd->add_option("--budget", a->budget, "equal compute as: time | operations")->capture_default_str();
     cmd->add_option("--evaluations", a->evaluations, "cap on the search's loss evaluations")->capture_default_str();
-    cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
-    cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
+    cmd->add_option("--recipe", a->recipe, "softik | paper (softik train's --recipe)")
+        ->capture_default_str();
+    cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
+    cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
     AddLimitsOption(cmd, &a->limits);
     AddSeedOption(cmd, &a->seed);
     AddJsonFlag(cmd, &a->json);
@@ -371,8 +468,10 @@ void RegisterBeyondCommands(CLI::App& app) {
     CLI::App* cmd = beyond->add_subcommand("study", "every extension on the rig against the plain BP network");
     cmd->add_option("--out", a->out, "directory to write into")->required();
     cmd->add_option("--hidden", a->hidden, "hidden neurons of the plain BP network")->capture_default_str();
-    cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
-    cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
+    cmd->add_option("--recipe", a->recipe, "softik | paper (softik train's --recipe)")
+        ->capture_default_str();
+    cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
+    cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
     cmd->add_option("--waypoints", a->waypoints, "figure-8 waypoints")->capture_default_str();
     cmd->add_option("--from", a->from, "init comparison: smallest hidden size")->capture_default_str();
     cmd->add_option("--to", a->to, "init comparison: largest hidden size")->capture_default_str();

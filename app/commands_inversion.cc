@@ -54,7 +54,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   }
   // Validate the trainer and inversion options up front even for the
   // analytical forward model, so a bad option never passes silently.
-  const TrainerOptions trainer_options = MakeTrainerOptions(args);
+  const NetworkTraining training = MakeNetworkTraining(args);
+  const TrainerOptions& trainer_options = training.options;
   InversionOptions inversion_options;
   if (args.tolerance_mm) {
     inversion_options.tolerance_mm = *args.tolerance_mm;
@@ -74,7 +75,12 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   std::ostringstream text;
   if (args.forward == "bp") {
     TrainingSummary s;
-    forward = WithProgress("train", [&] { return TrainBpForward(train, trainer_options, &s); });
+    RecipeChoice choice;
+    forward = WithProgress("train", [&]() -> std::unique_ptr<ForwardModel> {
+      if (training.recipe == RecipeKind::kPaper) return TrainBpForward(train, trainer_options, &s);
+      return std::make_unique<BpForwardModel>(
+          TrainNetwork(training, train.pressures_kpa, train.tips_mm, nullptr, &s, &choice));
+    });
     j["iterations"] = s.iterations;
     j["train_loss"] = JsonDouble(s.final_mse);
     j["train_loss_units"] = "standardised MSE of the forward network";
@@ -82,7 +88,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     j["goal_reached"] = s.goal_reached;
     j["solver"] = s.solver;
     j["hidden"] = s.hidden;
-    opts = nlohmann::ordered_json::parse(trainer_options.ToJsonString());
+    opts = TrainingOptionsJson(training, &choice);
+    j["recipe"] = std::string(ToString(training.recipe));
     text << "forward BP network (pressures -> tip): " << s.BriefReport() << "\n";
   } else {
     const LoadedModel cal = LoadModel(args.calibration_path);

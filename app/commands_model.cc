@@ -19,6 +19,7 @@
 #include "core/version.h"
 #include "models/ensemble_model.h"
 #include "models/model_file.h"
+#include "solvers/recipe.h"
 #include "solvers/train_bp.h"
 
 namespace softik::app {
@@ -30,6 +31,8 @@ using TrainFn = std::function<TrainOutcome(const TrainArgs&)>;
 const std::map<std::string, TrainFn>& TrainKinds() {
   static const std::map<std::string, TrainFn> kinds = {
       {"bp", &TrainBp},
+      {"bp-hysteresis", &TrainHysteresisKind},
+      {"ensemble", &TrainEnsembleKind},
       {"inversion", &TrainInversion},
   };
   return kinds;
@@ -175,7 +178,11 @@ TrainOutcome Train(const TrainArgs& args) {
 }
 
 TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
-  TrainerOptions o;
+  RecipeKind recipe;
+  if (!ParseRecipe(args.recipe, &recipe)) {
+    throw InputError("--recipe: unknown recipe '" + args.recipe + "' (expected softik|paper)");
+  }
+  TrainerOptions o = recipe == RecipeKind::kPaper ? TrainerOptions{} : SoftikRecipeTrainerOptions();
   o.hidden = args.hidden;
   if (!ParseTrainerKind(args.solver, &o.solver)) {
     throw InputError("--solver: unknown solver '" + args.solver + "' (expected lm|gd)");
@@ -184,11 +191,15 @@ TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
     throw InputError("--gd-mode: unknown mode '" + args.gd_mode + "' (expected batch|online)");
   }
   o.learning_rate = args.learning_rate;
-  o.max_iterations = args.epochs;
-  o.goal_mse = args.goal;
+  if (args.epochs) o.max_iterations = *args.epochs;
+  if (args.goal) o.goal_mse = *args.goal;
   o.seed = args.seed;
-  o.restarts = args.restarts;
-  o.input_decay = args.input_decay;
+  if (args.restarts) o.restarts = *args.restarts;
+  if (args.input_decay) {
+    o.input_decay = *args.input_decay;
+  } else if (recipe == RecipeKind::kSoftik) {
+    o.input_decay = SoftikRecipe{}.input_decays.front();
+  }
   o.num_threads = args.threads;
   o.stop = args.stop;
   std::string why;
@@ -196,9 +207,49 @@ TrainerOptions MakeTrainerOptions(const TrainArgs& args) {
   return o;
 }
 
+NetworkTraining MakeNetworkTraining(const TrainArgs& args) {
+  NetworkTraining t;
+  t.options = MakeTrainerOptions(args);  // validates --recipe
+  ParseRecipe(args.recipe, &t.recipe);
+  if (t.recipe == RecipeKind::kPaper) {
+    if (args.patience) throw InputError("--patience is only for --recipe softik");
+    if (args.validation) throw InputError("--validation is only for --recipe softik");
+    return t;
+  }
+  if (args.input_decay) t.softik.input_decays = {*args.input_decay};
+  if (args.patience) t.softik.patience = *args.patience;
+  if (args.validation) t.softik.validation_fraction = *args.validation;
+  if (t.softik.patience < 1) throw InputError("--patience: must be >= 1");
+  if (!(t.softik.validation_fraction > 0.0 && t.softik.validation_fraction <= 0.5)) {
+    throw InputError("--validation: must be in (0, 0.5]");
+  }
+  std::string why;
+  if (!t.softik.IsValid(&why)) throw InputError("train: " + why);
+  return t;
+}
+
+BpNetwork TrainNetwork(const NetworkTraining& t, const std::vector<Vec3>& inputs,
+                       const std::vector<Vec3>& outputs, const std::vector<std::size_t>* groups,
+                       TrainingSummary* summary, RecipeChoice* choice) {
+  if (t.recipe == RecipeKind::kPaper) return TrainBpNetwork(inputs, outputs, t.options, summary);
+  return TrainBpNetworkRecipe(inputs, outputs, groups, t.softik, t.options, summary, choice);
+}
+
+nlohmann::ordered_json TrainingOptionsJson(const NetworkTraining& t, const RecipeChoice* choice) {
+  TrainerOptions used = t.options;
+  if (t.recipe == RecipeKind::kSoftik && choice != nullptr) used.input_decay = choice->input_decay;
+  nlohmann::ordered_json opts = nlohmann::ordered_json::parse(used.ToJsonString());
+  opts["recipe"] = std::string(ToString(t.recipe));
+  if (t.recipe == RecipeKind::kSoftik && choice != nullptr) {
+    opts["recipe_choice"] = nlohmann::ordered_json::parse(choice->ToJsonString(t.softik));
+  }
+  return opts;
+}
+
 TrainOutcome TrainBp(const TrainArgs& args) {
   if (args.tolerance_mm) throw InputError("--tolerance-mm is only for --model inversion");
-  const TrainerOptions options = MakeTrainerOptions(args);
+  const NetworkTraining training = MakeNetworkTraining(args);
+  const TrainerOptions& options = training.options;
   const PressureLimits limits = ParseLimits(args.limits);
   const SplitKind split_kind = ParseSplit(args.split);
   const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
@@ -206,14 +257,18 @@ TrainOutcome TrainBp(const TrainArgs& args) {
   const Pairs train = Subset(pairs, split.train);
 
   TrainingSummary s;
-  const auto model =
-      WithProgress("train", [&] { return TrainBpInverse(train, options, limits, &s); });
+  RecipeChoice choice;
+  const auto model = WithProgress("train", [&] {
+    if (training.recipe == RecipeKind::kPaper) return TrainBpInverse(train, options, limits, &s);
+    return std::make_unique<BpInverseModel>(
+        TrainNetwork(training, train.tips_mm, train.pressures_kpa, nullptr, &s, &choice), limits);
+  });
   const double test_mse = StandardisedMse(*model, Subset(pairs, split.test));
 
   Provenance prov;
   prov.data_path = args.data_path;
   prov.data_sha256 = Sha256OfFile(args.data_path);
-  nlohmann::ordered_json opts = nlohmann::ordered_json::parse(options.ToJsonString());
+  nlohmann::ordered_json opts = TrainingOptionsJson(training, &choice);
   opts["split"] = std::string(ToString(split_kind));
   opts["limits"] = limits.ToString();
   prov.options_json = opts.dump();
@@ -231,6 +286,12 @@ TrainOutcome TrainBp(const TrainArgs& args) {
   j["solver"] = s.solver;
   j["hidden"] = s.hidden;
   j["goal"] = options.goal_mse;
+  j["recipe"] = std::string(ToString(training.recipe));
+  if (training.recipe == RecipeKind::kSoftik) {
+    j["input_decay"] = choice.input_decay;
+    j["validation_mse"] = JsonDouble(choice.validation_mse);
+    j["n_validation"] = choice.validation_rows;
+  }
   j["initial_loss"] = JsonDouble(s.initial_mse);
   j["test_loss"] = JsonDouble(test_mse);
   j["n_train"] = train.size();
@@ -256,27 +317,45 @@ TrainOutcome TrainBp(const TrainArgs& args) {
 void RegisterModelCommands(CLI::App& app) {
   {
     auto args = std::make_shared<TrainArgs>();
-    CLI::App* cmd = app.add_subcommand("train", "train a model from samples (bp, inversion)");
+    // The recipe-set options, bound here and copied into args when given.
+    struct Given {
+      int epochs = 0, restarts = 0, patience = 0;
+      double goal = 0.0, input_decay = 0.0, validation = 0.0;
+    };
+    auto given = std::make_shared<Given>();
+    CLI::App* cmd = app.add_subcommand(
+        "train", "train a model from samples (bp, bp-hysteresis, ensemble, inversion)");
     cmd->add_option("--data", args->data_path, "samples.csv (pressures -> tip)")->required();
-    cmd->add_option("--model", args->model, "model kind: bp|inversion")->capture_default_str();
+    cmd->add_option("--model", args->model, "model kind: " + KindList())->capture_default_str();
+    cmd->add_option("--recipe", args->recipe,
+                    "softik: early stopping, input decay and the best restart chosen on "
+                    "validation rows drawn from the training rows; paper: the paper's training "
+                    "(goal 0.01, 500 epochs, no decay). Explicit options override the recipe's")
+        ->capture_default_str();
     cmd->add_option("--out", args->out_path, "model file to write")->required();
     cmd->add_option("--hidden", args->hidden, "hidden neurons m of the 3-m-3 network")
         ->capture_default_str();
     cmd->add_option("--solver", args->solver, "lm (Ceres Levenberg-Marquardt) | gd (eq. 7)")
         ->capture_default_str();
     cmd->add_option("--lr", args->learning_rate, "learning rate eta (gd)")->capture_default_str();
-    cmd->add_option("--epochs", args->epochs, "N_T: max LM iterations or GD epochs")
-        ->capture_default_str();
-    cmd->add_option("--goal", args->goal, "N_P: stop at this training MSE (standardised)")
-        ->capture_default_str();
+    cmd->add_option("--epochs", given->epochs,
+                    "N_T: max LM iterations or GD epochs (paper 500; softik 1000, the cap of "
+                    "early stopping)");
+    cmd->add_option("--goal", given->goal,
+                    "N_P: stop at this training MSE, standardised (paper 0.01; softik 0: none)");
     cmd->add_option("--gd-mode", args->gd_mode, "gd: batch | online (per sample)")
         ->capture_default_str();
-    cmd->add_option("--restarts", args->restarts, "random initialisations; the best is kept")
-        ->capture_default_str();
-    cmd->add_option("--input-decay", args->input_decay,
-                    "L2 penalty lambda/2 sum v^2 on the input->hidden weights (0: none, the "
-                    "paper's training); the goal stays on the data MSE")
-        ->capture_default_str();
+    cmd->add_option("--restarts", given->restarts,
+                    "random initialisations, the best kept (paper 1; softik 3 per input decay, "
+                    "the best on the validation rows)");
+    cmd->add_option("--input-decay", given->input_decay,
+                    "L2 penalty lambda/2 sum v^2 on the input->hidden weights; the goal stays on "
+                    "the data MSE (paper 0; softik: chosen from 1e-5, 1e-4, 1e-3)");
+    cmd->add_option("--patience", given->patience,
+                    "softik: stop after this many iterations without a lower validation MSE (50)");
+    cmd->add_option("--validation", given->validation,
+                    "softik: share of the training rows held out as validation rows (0.2)");
+    cmd->add_option("--members", args->members, "ensemble: networks")->capture_default_str();
     cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
     cmd->add_option("--forward", args->forward, "inversion: forward model bp|analytical")
         ->capture_default_str();
@@ -289,7 +368,15 @@ void RegisterModelCommands(CLI::App& app) {
     AddLimitsOption(cmd, &args->limits);
     AddThreadsOption(cmd, &args->threads);
     AddJsonFlag(cmd, &args->json);
-    cmd->callback([args] { RunTrain(*args); });
+    cmd->callback([args, given, cmd] {
+      if (cmd->count("--epochs") > 0) args->epochs = given->epochs;
+      if (cmd->count("--goal") > 0) args->goal = given->goal;
+      if (cmd->count("--restarts") > 0) args->restarts = given->restarts;
+      if (cmd->count("--input-decay") > 0) args->input_decay = given->input_decay;
+      if (cmd->count("--patience") > 0) args->patience = given->patience;
+      if (cmd->count("--validation") > 0) args->validation = given->validation;
+      RunTrain(*args);
+    });
   }
   {
     auto args = std::make_shared<PredictArgs>();

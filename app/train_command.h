@@ -11,26 +11,38 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/progress.h"
+#include "core/types.h"
+#include "models/bp_network.h"
+#include "solvers/recipe.h"
 #include "solvers/trainer.h"
 
 namespace softik::app {
 
+// The options the recipe sets are optional: unset, the recipe's value
+// (solvers/recipe.h: paper = TrainerOptions' defaults, goal 0.01, 500 epochs,
+// no decay, 1 restart; softik = early stopping within 1000 iterations, the
+// decay grid, 3 restarts per decay); set, they override it.
 struct TrainArgs {
   std::string data_path;           // --data SAMPLES.csv
-  std::string model = "bp";        // --model bp|inversion
+  std::string model = "bp";        // --model bp|bp-hysteresis|ensemble|inversion
   std::string out_path;            // --out MODEL.json
+  std::string recipe = "softik";   // --recipe softik|paper
   int hidden = 13;                 // --hidden
   std::string solver = "lm";       // --solver lm|gd
   double learning_rate = 0.01;     // --lr (gd)
-  int epochs = 500;                // --epochs: N_T
-  double goal = 0.01;              // --goal: N_P, standardised training MSE
+  std::optional<int> epochs;       // --epochs: N_T (softik: the early stopping's cap)
+  std::optional<double> goal;      // --goal: N_P, standardised training MSE
   std::string gd_mode = "batch";   // --gd-mode batch|online
-  int restarts = TrainerOptions{}.restarts;  // --restarts
-  double input_decay = TrainerOptions{}.input_decay;  // --input-decay (lambda, solvers/trainer.h)
+  std::optional<int> restarts;     // --restarts (softik: per input decay)
+  std::optional<double> input_decay;  // --input-decay (lambda, solvers/trainer.h; softik: no grid)
+  std::optional<int> patience;     // --patience (softik): early stopping's patience, iterations
+  std::optional<double> validation;  // --validation (softik): share of training rows held out
+  int members = 5;                 // --members (ensemble)
   std::string split = "paper";     // --split paper|all
   std::uint64_t seed = 1;          // --seed
   std::string limits = "0:200";    // --limits MIN:MAX kPa
@@ -83,13 +95,42 @@ auto WithProgress(const std::string& label, Work&& work) -> decltype(work()) {
 // an unknown kind.
 TrainOutcome Train(const TrainArgs& args);
 
-// TrainerOptions from the arguments; throws an input Error (exit 2) naming
-// the option for unknown names or values out of range.
+// TrainerOptions from the arguments (the recipe's, with the explicit options
+// over them); throws an input Error (exit 2) naming the option for unknown
+// names or values out of range. For the softik recipe these are the base
+// options of TrainBpNetworkRecipe (input_decay: the grid's first value).
 TrainerOptions MakeTrainerOptions(const TrainArgs& args);
+
+// How a kind's network is trained: the recipe and its settings.
+struct NetworkTraining {
+  RecipeKind recipe = RecipeKind::kSoftik;
+  TrainerOptions options;  // paper: the options; softik: the recipe's base options
+  SoftikRecipe softik;     // softik only
+};
+// From the arguments; an input Error for bad values, or softik-only options
+// (--patience, --validation) with --recipe paper.
+NetworkTraining MakeNetworkTraining(const TrainArgs& args);
+
+// A network inputs -> outputs trained with `t`'s recipe (groups: rows that
+// go together into validation, solvers/recipe.h; null: each row its own).
+// `choice` (softik only) may be null.
+BpNetwork TrainNetwork(const NetworkTraining& t, const std::vector<Vec3>& inputs,
+                       const std::vector<Vec3>& outputs, const std::vector<std::size_t>* groups,
+                       TrainingSummary* summary, RecipeChoice* choice);
+
+// The options for the model file's provenance: the trainer options as used
+// (softik: with the chosen input decay) and "recipe"; softik adds
+// "recipe_choice" (RecipeChoice::ToJsonString).
+nlohmann::ordered_json TrainingOptionsJson(const NetworkTraining& t, const RecipeChoice* choice);
 
 // --model bp: trains the BP inverse model (tip -> pressures) on the split's
 // training rows and writes the model file.
 TrainOutcome TrainBp(const TrainArgs& args);
+
+// --model ensemble and bp-hysteresis (app/commands_beyond.cc): the ensemble
+// (members trained with the recipe's choices) and the history-aware inverse.
+TrainOutcome TrainEnsembleKind(const TrainArgs& args);
+TrainOutcome TrainHysteresisKind(const TrainArgs& args);
 
 // --model inversion: the NLopt forward-model inversion baseline; --forward bp
 // trains a BP network pressures -> tip on the split's training rows, --forward

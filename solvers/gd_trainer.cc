@@ -9,12 +9,16 @@
 // An input decay lambda adds lambda v_ij to the gradient of every input ->
 // hidden weight: once per batch step, lambda/N per online step (N steps an
 // epoch), so an epoch carries the same decay in both modes.
+// With early stopping (EarlyStopping) the validation MSE is evaluated after
+// every epoch; the epoch with the lowest is returned, and the run ends after
+// `patience` epochs without a new lowest.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <numeric>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "solvers/trainer_internal.h"
@@ -51,8 +55,10 @@ void AddDecayGradient(int hidden, double lambda, const std::vector<double>& p, d
 class GdTrainer final : public Trainer {
  public:
   using Trainer::Trainer;
+  using Trainer::Minimise;
 
-  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const override {
+  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params,
+                       const EarlyStopping& stopping) const override {
     const TrainerOptions& o = options();
     const int m = o.hidden;
     const std::size_t n_rows = data.size();
@@ -69,11 +75,28 @@ class GdTrainer final : public Trainer {
     RecordLoss(0, mse, &run.loss_history);
     run.termination = "max iterations";
     int epoch = 0;
+    const bool validate = stopping.validation != nullptr && stopping.validation->size() > 0;
+    std::vector<double> best;
+    bool stopped_early = false;
+    // Keeps the lowest-validation epoch; true when patience has run out.
+    const auto check_validation = [&]() {
+      if (!validate) return false;
+      const double v = StandardisedMse(m, p, *stopping.validation);
+      if (std::isfinite(v) && (run.best_iteration < 0 || v < run.validation_mse)) {
+        run.best_iteration = epoch;
+        run.validation_mse = v;
+        best = p;
+        return false;
+      }
+      return stopping.patience > 0 && epoch - std::max(run.best_iteration, 0) >= stopping.patience;
+    };
+    check_validation();
     if (o.goal_mse > 0.0 && mse <= o.goal_mse) {
       run.goal_reached = true;
       run.termination = "goal reached";
     }
-    while (!run.goal_reached && epoch < o.max_iterations && !o.StopRequested()) {
+    while (!run.goal_reached && !stopped_early && epoch < o.max_iterations &&
+           !o.StopRequested()) {
       ++epoch;
       previous = p;
       if (o.gd_mode == GdMode::kBatch) {
@@ -108,6 +131,11 @@ class GdTrainer final : public Trainer {
         break;
       }
       RecordLoss(epoch, mse, &run.loss_history);
+      if (check_validation()) {
+        stopped_early = true;
+        run.termination = "early stopping (no lower validation MSE in " +
+                          std::to_string(stopping.patience) + " epochs)";
+      }
       if (o.goal_mse > 0.0 && mse <= o.goal_mse) {
         run.goal_reached = true;
         run.termination = "goal reached";
@@ -115,6 +143,10 @@ class GdTrainer final : public Trainer {
     }
     if (epoch % 10 != 0) run.loss_history.push_back(mse);
     run.iterations = epoch;
+    if (validate && !best.empty() && run.best_iteration != epoch) {
+      p = best;
+      mse = StandardisedMse(m, p, data);
+    }
     run.final_mse = mse;
     return run;
   }

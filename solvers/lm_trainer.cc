@@ -8,9 +8,15 @@
 // An input decay lambda > 0 adds the residuals sqrt(lambda) v_ij
 // (InputDecayCost); the goal and the reported MSE are then the data MSE, the
 // cost less the decay term at the iterate.
+// With early stopping (EarlyStopping), the callback also evaluates the
+// validation MSE at each iterate, keeps a copy of the best iterate, ends the
+// solve after `patience` iterations without a new lowest, and the best iterate
+// is returned.
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "solvers/bp_cost_function.h"
@@ -25,9 +31,10 @@ namespace {
 class GoalCallback final : public ceres::IterationCallback {
  public:
   GoalCallback(double goal_mse, TrainingRun* run, int hidden, double input_decay,
-               const std::vector<double>* params, const TrainerOptions* options)
+               const std::vector<double>* params, const TrainerOptions* options,
+               const EarlyStopping* stopping)
       : goal_mse_(goal_mse), run_(run), hidden_(hidden), input_decay_(input_decay), params_(params),
-        options_(options) {}
+        options_(options), stopping_(stopping) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (options_->StopRequested()) return ceres::SOLVER_ABORT;
@@ -37,6 +44,18 @@ class GoalCallback final : public ceres::IterationCallback {
     RecordLoss(s.iteration, mse, &run_->loss_history);
     last_recorded_ = s.iteration;
     last_mse_ = mse;
+    if (stopping_->validation != nullptr) {
+      const double v = StandardisedMse(hidden_, *params_, *stopping_->validation);
+      if (std::isfinite(v) && (run_->best_iteration < 0 || v < run_->validation_mse)) {
+        run_->best_iteration = s.iteration;
+        run_->validation_mse = v;
+        best_params_ = *params_;
+      } else if (stopping_->patience > 0 &&
+                 s.iteration - std::max(run_->best_iteration, 0) >= stopping_->patience) {
+        stopped_early_ = true;
+        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+      }
+    }
     if (goal_mse_ > 0.0 && mse <= goal_mse_) {
       run_->goal_reached = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
@@ -45,6 +64,9 @@ class GoalCallback final : public ceres::IterationCallback {
   }
   int last_iteration() const { return last_recorded_; }
   double last_mse() const { return last_mse_; }
+  bool stopped_early() const { return stopped_early_; }
+  // The lowest-validation iterate (empty without early stopping or before any).
+  const std::vector<double>& best_params() const { return best_params_; }
 
  private:
   double goal_mse_;
@@ -53,6 +75,9 @@ class GoalCallback final : public ceres::IterationCallback {
   double input_decay_;
   const std::vector<double>* params_;
   const TrainerOptions* options_;
+  const EarlyStopping* stopping_;
+  std::vector<double> best_params_;
+  bool stopped_early_ = false;
   int last_recorded_ = -1;
   double last_mse_ = 0.0;
 };
@@ -60,8 +85,10 @@ class GoalCallback final : public ceres::IterationCallback {
 class LmTrainer final : public Trainer {
  public:
   using Trainer::Trainer;
+  using Trainer::Minimise;
 
-  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const override {
+  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params,
+                       const EarlyStopping& stopping) const override {
     const TrainerOptions& o = options();
     TrainingRun run;
     BpResidualCost cost(&data, o.hidden);
@@ -73,7 +100,9 @@ class LmTrainer final : public Trainer {
     InputDecayCost decay(o.hidden, o.input_decay);
     if (o.input_decay > 0.0) problem.AddResidualBlock(&decay, nullptr, params->data());
 
-    GoalCallback callback(o.goal_mse, &run, o.hidden, o.input_decay, params, &o);
+    const bool validate = stopping.validation != nullptr && stopping.validation->size() > 0;
+    const EarlyStopping used = validate ? stopping : EarlyStopping{};
+    GoalCallback callback(o.goal_mse, &run, o.hidden, o.input_decay, params, &o, &used);
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
     so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -87,7 +116,8 @@ class LmTrainer final : public Trainer {
     so.minimizer_progress_to_stdout = false;
     so.max_solver_time_in_seconds = 1e9;
     so.callbacks.push_back(&callback);
-    so.update_state_every_iteration = o.input_decay > 0.0;  // the callback reads the iterate
+    // The callback reads the iterate for the decay term and the validation MSE.
+    so.update_state_every_iteration = o.input_decay > 0.0 || validate;
 
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
@@ -95,8 +125,11 @@ class LmTrainer final : public Trainer {
     run.iterations = summary.iterations.empty()
                          ? 0
                          : static_cast<int>(summary.iterations.size()) - 1;
-    run.final_mse = o.input_decay > 0.0 ? StandardisedMse(o.hidden, *params, data)
-                                        : 2.0 * summary.final_cost;
+    const bool restored = validate && !callback.best_params().empty() &&
+                          run.best_iteration != callback.last_iteration();
+    if (restored) *params = callback.best_params();
+    run.final_mse = o.input_decay > 0.0 || restored ? StandardisedMse(o.hidden, *params, data)
+                                                    : 2.0 * summary.final_cost;
     if (summary.iterations.empty()) {  // nothing ran: the start is the result
       run.initial_mse = o.input_decay > 0.0 ? run.final_mse : 2.0 * summary.initial_cost;
     }
@@ -108,6 +141,9 @@ class LmTrainer final : public Trainer {
       run.termination = "diverged (loss not finite)";
     } else if (run.goal_reached) {
       run.termination = "goal reached";
+    } else if (callback.stopped_early()) {
+      run.termination = "early stopping (no lower validation MSE in " +
+                        std::to_string(stopping.patience) + " iterations)";
     } else if (summary.termination_type == ceres::NO_CONVERGENCE) {
       run.termination = "max iterations";
     } else if (summary.termination_type == ceres::CONVERGENCE) {

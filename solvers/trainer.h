@@ -28,6 +28,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -94,9 +95,31 @@ struct TrainerOptions {
   std::string ToJsonString() const;
 };
 
+// Training data on the standardised scale: inputs and targets, one per row.
+struct StandardisedData {
+  std::vector<Vec3> inputs;
+  std::vector<Vec3> targets;
+  std::size_t size() const { return inputs.size(); }
+};
+
+// Early stopping on validation rows (the softik recipe, solvers/recipe.h):
+// the trainer evaluates the validation MSE (standardised, on the training
+// data's scale) at every LM iteration or GD epoch, returns the parameters of
+// the iterate with the lowest one (ties: the earliest), and stops once
+// `patience` iterations have passed without a new lowest (0: never early;
+// it still returns the best iterate). No validation rows: no early stopping.
+struct EarlyStopping {
+  const StandardisedData* validation = nullptr;
+  int patience = 0;
+};
+
 // One training run from one initialisation.
 struct TrainingRun {
   int iterations = 0;                // LM iterations or GD epochs done
+  // With early stopping: the iteration whose parameters were returned and
+  // its validation MSE (otherwise -1 and NaN).
+  int best_iteration = -1;
+  double validation_mse = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> loss_history;  // training MSE at iterations 0, 10, 20, ... and the last
   double initial_mse = 0.0;
   double final_mse = 0.0;
@@ -125,13 +148,6 @@ struct TrainingSummary {
   std::string BriefReport() const;
 };
 
-// Training data on the standardised scale: inputs and targets, one per row.
-struct StandardisedData {
-  std::vector<Vec3> inputs;
-  std::vector<Vec3> targets;
-  std::size_t size() const { return inputs.size(); }
-};
-
 // Training MSE (standardised) of `params` on `data` (the loss above, x2).
 double StandardisedMse(int hidden, const std::vector<double>& params,
                        const StandardisedData& data);
@@ -155,7 +171,12 @@ class Trainer {
 
   // Improves `params` (7m+3 values, m = options().hidden; the start in, the
   // result out) on standardised `data`. Thread-safe: no shared state.
-  virtual TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const = 0;
+  TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params) const {
+    return Minimise(data, params, EarlyStopping{});
+  }
+  // The same with early stopping on `stopping.validation` (EarlyStopping).
+  virtual TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params,
+                               const EarlyStopping& stopping) const = 0;
 
   // Seeded initialisation, options().restarts runs of Minimise, keeps the
   // lowest final MSE (ties: lowest index). `network` must have hidden() ==
