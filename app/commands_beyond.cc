@@ -454,10 +454,8 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--algorithm", a->algorithm, "esch | crs2 | isres")->capture_default_str();
     cmd->add_option("--budget", a->budget, "equal compute as: time | operations")->capture_default_str();
     cmd->add_option("--evaluations", a->evaluations, "cap on the search's loss evaluations")->capture_default_str();
-    cmd->add_option("--recipe", a->recipe, "softik | paper (softik train's --recipe)")
-        ->capture_default_str();
-    cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
-    cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
+    cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
+    cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
     AddLimitsOption(cmd, &a->limits);
     AddSeedOption(cmd, &a->seed);
     AddJsonFlag(cmd, &a->json);
@@ -468,10 +466,8 @@ void RegisterBeyondCommands(CLI::App& app) {
     CLI::App* cmd = beyond->add_subcommand("study", "every extension on the rig against the plain BP network");
     cmd->add_option("--out", a->out, "directory to write into")->required();
     cmd->add_option("--hidden", a->hidden, "hidden neurons of the plain BP network")->capture_default_str();
-    cmd->add_option("--recipe", a->recipe, "softik | paper (softik train's --recipe)")
-        ->capture_default_str();
-    cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
-    cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
+    cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
+    cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
     cmd->add_option("--waypoints", a->waypoints, "figure-8 waypoints")->capture_default_str();
     cmd->add_option("--from", a->from, "init comparison: smallest hidden size")->capture_default_str();
     cmd->add_option("--to", a->to, "init comparison: largest hidden size")->capture_default_str();

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -239,6 +240,8 @@ nlohmann::ordered_json TrainingOptionsJson(const NetworkTraining& t, const Recip
   TrainerOptions used = t.options;
   if (t.recipe == RecipeKind::kSoftik && choice != nullptr) used.input_decay = choice->input_decay;
   nlohmann::ordered_json opts = nlohmann::ordered_json::parse(used.ToJsonString());
+  // The paper recipe's provenance is the options alone, as before recipes.
+  if (t.recipe == RecipeKind::kPaper) return opts;
   opts["recipe"] = std::string(ToString(t.recipe));
   if (t.recipe == RecipeKind::kSoftik && choice != nullptr) {
     opts["recipe_choice"] = nlohmann::ordered_json::parse(choice->ToJsonString(t.softik));
@@ -263,7 +266,17 @@ TrainOutcome TrainBp(const TrainArgs& args) {
     return std::make_unique<BpInverseModel>(
         TrainNetwork(training, train.tips_mm, train.pressures_kpa, nullptr, &s, &choice), limits);
   });
-  const double test_mse = StandardisedMse(*model, Subset(pairs, split.test));
+  const Pairs test = Subset(pairs, split.test);
+  const double test_mse = StandardisedMse(*model, test);
+  // The test rows' R^2 of the pressures as `softik evaluate` reports it.
+  double test_r2 = std::numeric_limits<double>::quiet_NaN();
+  if (test.size() > 0) {
+    std::vector<Vec3> predicted;
+    for (const Prediction& p : PredictEach(*model, test.tips_mm, args.threads)) {
+      predicted.push_back(p.pressures_kpa);
+    }
+    test_r2 = ComputePressureMetrics(predicted, test.pressures_kpa, limits).r2;
+  }
 
   Provenance prov;
   prov.data_path = args.data_path;
@@ -294,6 +307,7 @@ TrainOutcome TrainBp(const TrainArgs& args) {
   }
   j["initial_loss"] = JsonDouble(s.initial_mse);
   j["test_loss"] = JsonDouble(test_mse);
+  j["test_r2"] = JsonDouble(test_r2);
   j["n_train"] = train.size();
   j["n_test"] = split.test.size();
   j["restarts"] = s.restarts;
@@ -306,7 +320,7 @@ TrainOutcome TrainBp(const TrainArgs& args) {
   j["out"] = args.out_path;
   std::ostringstream text;
   text << s.BriefReport() << "\n"
-       << "train MSE " << s.final_mse << ", test MSE " << test_mse
+       << "train MSE " << s.final_mse << ", test MSE " << test_mse << ", test R^2 " << test_r2
        << " (standardised outputs, " << train.size() << " train / " << split.test.size()
        << " test rows)\n"
        << "wrote " << args.out_path << "\n";
@@ -350,7 +364,7 @@ void RegisterModelCommands(CLI::App& app) {
                     "the best on the validation rows)");
     cmd->add_option("--input-decay", given->input_decay,
                     "L2 penalty lambda/2 sum v^2 on the input->hidden weights; the goal stays on "
-                    "the data MSE (paper 0; softik: chosen from 1e-5, 1e-4, 1e-3)");
+                    "the data MSE (paper 0; softik: chosen from 3e-5, 1e-4, 3e-4)");
     cmd->add_option("--patience", given->patience,
                     "softik: stop after this many iterations without a lower validation MSE (50)");
     cmd->add_option("--validation", given->validation,

@@ -50,7 +50,7 @@ struct SoftikRecipe {
   // Share of the training rows (or row groups) held out as validation rows.
   double validation_fraction = 0.2;
   // Candidate input decays lambda (solvers/trainer.h).
-  std::vector<double> input_decays = {1e-5, 1e-4, 1e-3};
+  std::vector<double> input_decays = {3e-5, 1e-4, 3e-4};
   // Early stopping: iterations without a lower validation MSE before a
   // candidate stops (>= 1).
   int patience = 50;
@@ -79,7 +79,7 @@ struct RecipeChoice {
   int restart = 0;
   int iterations = 0;           // the winner's best iteration (>= 1)
   double validation_mse = 0.0;  // the winner's, standardised on the fit rows
-  bool refit = false;
+  bool refit = true;
   std::vector<RecipeCandidate> candidates;  // decays outermost, then restarts
   // {"recipe": "softik", "validation_fraction", "patience", "input_decays",
   //  "chosen": {...}, "candidates": [...]} as a JSON object text.

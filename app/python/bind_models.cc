@@ -242,6 +242,14 @@ app::TrainArgs MakeTrainArgs(const std::string& kind, std::uint64_t seed, const 
       a.restarts = Cast<int>(v, key, "an integer");
     else if (key == "input_decay")
       a.input_decay = Cast<double>(v, key, "a number");
+    else if (key == "recipe")
+      a.recipe = Cast<std::string>(v, key, "softik or paper");
+    else if (key == "patience")
+      a.patience = Cast<int>(v, key, "an integer");
+    else if (key == "validation")
+      a.validation = Cast<double>(v, key, "a number");
+    else if (key == "members")
+      a.members = Cast<int>(v, key, "an integer");
     else if (key == "split")
       a.split = Cast<std::string>(v, key, "paper or all");
     else if (key == "limits")
@@ -255,10 +263,10 @@ app::TrainArgs MakeTrainArgs(const std::string& kind, std::uint64_t seed, const 
     else if (key == "tolerance_mm") {
       if (!v.is_none()) a.tolerance_mm = Cast<double>(v, key, "a number");
     } else {
-      throw InputError(
-          "train: unknown option '" + key +
-          "' (expected hidden, solver, lr, epochs, goal, gd_mode, restarts, input_decay, "
-          "split, limits, threads, forward, calibration, tolerance_mm)");
+      throw InputError("train: unknown option '" + key +
+                       "' (expected recipe, hidden, solver, lr, epochs, goal, gd_mode, restarts, "
+                       "input_decay, patience, validation, members, split, limits, threads, "
+                       "forward, calibration, tolerance_mm)");
     }
   }
   if (a.threads < 0) throw InputError("--threads: must be >= 0 (0: all cores)");
