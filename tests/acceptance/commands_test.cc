@@ -123,7 +123,14 @@ TEST_F(BpWorkflow, TrainEvaluatePredictDriveKeepTheContract) {
   const auto& o = prov["options"];
   EXPECT_EQ(o["hidden"], 13);
   EXPECT_EQ(o["split"], "paper");
-  EXPECT_EQ(o["goal_mse"].is_number() ? o["goal_mse"] : o["goal"], 0.01);
+  // The default recipe is softik's (early stopping, no goal); the paper's
+  // goal 0.01 is --recipe paper's.
+  EXPECT_EQ(o["recipe"], "softik");
+  EXPECT_EQ(o["goal_mse"].is_number() ? o["goal_mse"] : o["goal"], 0.0);
+  r = RunSoftik("train --data s.csv --model bp --out paper.json --recipe paper --epochs 80 --seed 3",
+                dir_.path());
+  EXPECT_RUN_OK(r);
+  EXPECT_EQ(ParseJson(ReadText(dir_ / "paper.json"))["provenance"]["options"]["goal_mse"], 0.01);
   EXPECT_EQ(o["learning_rate"].is_number() ? o["learning_rate"] : o["lr"], 0.01);
   EXPECT_NE(o.dump().find("\"lm\""), std::string::npos) << o.dump();
 
