@@ -1,6 +1,7 @@
 # The training command's code (option handling and the per-kind training
 # functions), shared by the executable and the Python module (app/python/).
-add_library(softik_app_train STATIC cli_common.cc commands_model.cc commands_inversion.cc)
+add_library(softik_app_train STATIC cli_common.cc commands_model.cc commands_inversion.cc
+  commands_train_beyond.cc)
 set_target_properties(softik_app_train PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(softik_app_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(softik_app_train PUBLIC softik::studies softik::core softik::models softik::solvers

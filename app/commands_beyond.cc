@@ -1,15 +1,15 @@
 // Beyond the paper (issue 8): `softik collect excitation` (a hysteresis
-// excitation run), `softik beyond train` (the ensemble and bp-hysteresis
-// kinds), `softik beyond drive` (closed-loop driving of any model file),
-// `softik beyond compare-init` (global-search init against multi-start LM),
-// and `softik beyond study` (every extension on a rig, measured against the
-// plain BP network). Parse, call the libraries, print.
+// excitation run), `softik beyond train` (`softik train` for the ensemble
+// and bp-hysteresis kinds, app/commands_train_beyond.cc), `softik beyond drive` (closed-loop
+// driving of any model file), `softik beyond compare-init` (global-search init against multi-start
+// LM), and `softik beyond study` (every extension on a rig, measured against the plain BP network).
+// Parse, call the libraries, print.
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
-#include <memory>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -53,119 +53,6 @@ struct BeyondTrainArgs {
   bool json = false;
   bool epochs_given = false, goal_given = false;
 };
-
-// Provenance and the kind's json/text: shared by the two kinds below.
-TrainOutcome Finish(const TrainArgs& args, const InverseModel& model, const NetworkTraining& t,
-                    const RecipeChoice* choice, std::size_t n_train, nlohmann::ordered_json j) {
-  Provenance prov;
-  prov.data_path = args.data_path;
-  prov.data_sha256 = Sha256OfFile(args.data_path);
-  nlohmann::ordered_json opts = TrainingOptionsJson(t, choice);
-  opts["split"] = args.split;
-  opts["limits"] = ParseLimits(args.limits).ToString();
-  if (args.model == "ensemble") opts["members"] = args.members;
-  prov.options_json = opts.dump();
-  prov.seed = args.seed;
-  SaveModel(args.out_path, model, prov);
-  j["recipe"] = std::string(ToString(t.recipe));
-  if (choice != nullptr && t.recipe == RecipeKind::kSoftik) {
-    j["input_decay"] = choice->input_decay;
-    j["recipe_iterations"] = choice->iterations;
-    j["validation_mse"] = JsonDouble(choice->validation_mse);
-  }
-  j["n_train"] = n_train;
-  j["out"] = args.out_path;
-  TrainOutcome out;
-  out.json = j;
-  out.text = model.name() + " trained on " + std::to_string(n_train) + " pairs (recipe " +
-             std::string(ToString(t.recipe)) + ") -> " + args.out_path + "\n";
-  return out;
-}
-
-// The trainer options the members or the hysteresis network train with: the
-// paper recipe's as given; the softik recipe's chosen (decay, iterations) on
-// validation rows drawn from `inputs` -> `outputs` (grouped by `groups`).
-TrainerOptions RecipeOptions(const NetworkTraining& t, const std::vector<Vec3>& inputs,
-                             const std::vector<Vec3>& outputs,
-                             const std::vector<std::size_t>* groups, RecipeChoice* choice) {
-  if (t.recipe == RecipeKind::kPaper) return t.options;
-  TrainBpNetworkRecipe(inputs, outputs, groups, t.softik, t.options, nullptr, choice);
-  return ChosenOptions(t.options, *choice);
-}
-
-}  // namespace
-
-TrainOutcome TrainEnsembleKind(const TrainArgs& args) {
-  if (args.tolerance_mm) throw InputError("--tolerance-mm is only for --model inversion");
-  const NetworkTraining t = MakeNetworkTraining(args);
-  const PressureLimits limits = ParseLimits(args.limits, "--limits");
-  EnsembleOptions eo;
-  eo.members = args.members;
-  eo.num_threads = args.threads;
-  if (std::string why; !eo.IsValid(&why)) throw InputError("--members: " + why);
-  const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
-  const Split split = MakeSplit(pairs, ParseSplit(args.split));
-  const Pairs train = Subset(pairs, split.train);
-  RecipeChoice choice;
-  EnsembleSummary s;
-  const auto model = WithProgress("train", [&] {
-    const TrainerOptions o = RecipeOptions(t, train.tips_mm, train.pressures_kpa, nullptr, &choice);
-    return TrainEnsemble(train, eo, o, limits, &s);
-  });
-  double mean_mse = 0.0;
-  for (double m : s.member_mse) mean_mse += m / static_cast<double>(s.member_mse.size());
-  nlohmann::ordered_json j = {{"kind", "ensemble"}, {"members", s.members},
-                              {"flag_threshold_kpa", s.flag_threshold_kpa},
-                              {"iterations", t.recipe == RecipeKind::kSoftik ? choice.iterations
-                                                                             : t.options.max_iterations},
-                              {"train_loss", JsonDouble(mean_mse)}, {"seconds", s.seconds},
-                              {"termination", "members trained"}};
-  return Finish(args, *model, t, &choice, train.size(), j);
-}
-
-TrainOutcome TrainHysteresisKind(const TrainArgs& args) {
-  if (args.tolerance_mm) throw InputError("--tolerance-mm is only for --model inversion");
-  const NetworkTraining t = MakeNetworkTraining(args);
-  const PressureLimits limits = ParseLimits(args.limits, "--limits");
-  const SampleFile samples = ReadSamples(args.data_path);
-  const Pairs pairs = AverageRepetitions(samples);
-  const Split split = MakeSplit(pairs, ParseSplit(args.split));
-  const Pairs train = Subset(pairs, split.train);
-  std::set<std::array<double, 3>> keep;
-  for (const Vec3& p : train.pressures_kpa) keep.insert({p[0], p[1], p[2]});
-  std::vector<HistorySample> rows;
-  for (const HistorySample& h : WithHistory(samples, limits)) {
-    if (keep.count({h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]})) rows.push_back(h);
-  }
-  // Validation rows by command: the repetitions of one command go together.
-  std::vector<Vec3> tips, commanded;
-  std::vector<std::size_t> groups;
-  std::map<std::array<double, 3>, std::size_t> command_index;
-  for (const HistorySample& h : rows) {
-    tips.push_back(h.tip_mm);
-    commanded.push_back(h.commanded_kpa);
-    const std::array<double, 3> c = {h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]};
-    groups.push_back(command_index.emplace(c, command_index.size()).first->second);
-  }
-  if (rows.empty()) throw InputError("bp-hysteresis: no training rows");
-  RecipeChoice choice;
-  HysteresisSummary s;
-  const auto model = WithProgress("train", [&] {
-    const TrainerOptions o = RecipeOptions(t, tips, commanded, &groups, &choice);
-    return TrainHysteresisModel(rows, HysteresisOptions{}, o, limits, &s);
-  });
-  nlohmann::ordered_json j = {{"kind", "bp-hysteresis"},
-                              {"offset_kpa", {s.offset_kpa[0], s.offset_kpa[1], s.offset_kpa[2]}},
-                              {"delta_kpa", s.delta_kpa}, {"rows", s.rows},
-                              {"iterations", t.recipe == RecipeKind::kSoftik ? choice.iterations
-                                                                             : t.options.max_iterations},
-                              {"train_loss", s.final_mse},
-                              {"residual_rms_kpa", s.residual_rms_kpa}, {"seconds", s.seconds},
-                              {"termination", "alternations done"}};
-  return Finish(args, *model, t, &choice, train.size(), j);
-}
-
-namespace {
 
 // `softik beyond train`: `softik train --model ensemble|bp-hysteresis`.
 void RunTrain(const BeyondTrainArgs& a) {
@@ -222,15 +109,19 @@ void RunDrive(const DriveArgs& a) {
   const PositionMetrics pb = ComputePositionMetrics(before, rig->length_at_rest_mm());
   const PositionMetrics pa = ComputePositionMetrics(after, rig->length_at_rest_mm());
   if (a.json) {
-    PrintJson({{"model", a.model}, {"n", pa.n}, {"mean_mm", JsonDouble(pa.mean_mm)},
-               {"max_mm", JsonDouble(pa.max_mm)}, {"std_mm", JsonDouble(pa.std_mm)},
+    PrintJson({{"model", a.model},
+               {"n", pa.n},
+               {"mean_mm", JsonDouble(pa.mean_mm)},
+               {"max_mm", JsonDouble(pa.max_mm)},
+               {"std_mm", JsonDouble(pa.std_mm)},
                {"mean_before_mm", JsonDouble(pb.mean_mm)},
                {"mean_iterations", JsonDouble(run.MeanIterations())},
                {"mean_commands", JsonDouble(run.MeanCommands())}});
   } else {
     std::cout << m.model->name() << " closed loop: mean error " << FormatDouble(pb.mean_mm)
               << " mm before correction, " << FormatDouble(pa.mean_mm) << " mm after; "
-              << FormatDouble(run.MeanIterations()) << " corrections per waypoint -> " << a.out << "\n";
+              << FormatDouble(run.MeanIterations()) << " corrections per waypoint -> " << a.out
+              << "\n";
   }
 }
 
@@ -242,7 +133,8 @@ void AddClosedLoopOptions(CLI::App* cmd, ClosedLoopOptions* o) {
   cmd->add_option("--max-step-kpa", o->max_step_kpa,
                   "largest change of a chamber per correction (0: an eighth of the span)")
       ->capture_default_str();
-  cmd->add_option("--damping", o->damping, "Levenberg damping of the correction")->capture_default_str();
+  cmd->add_option("--damping", o->damping, "Levenberg damping of the correction")
+      ->capture_default_str();
 }
 
 struct CompareArgs {
@@ -256,10 +148,14 @@ struct CompareArgs {
 nlohmann::ordered_json EntriesJson(const std::vector<InitComparisonEntry>& entries) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const auto& e : entries) {
-    a.push_back({{"hidden", e.hidden}, {"validation_r2", JsonDouble(e.validation_r2)},
-                 {"train_mse", JsonDouble(e.train_mse)}, {"seconds", e.seconds},
-                 {"cumulative_seconds", e.cumulative_seconds}, {"operations", e.operations},
-                 {"lm_iterations", e.lm_iterations}, {"evaluations", e.evaluations}});
+    a.push_back({{"hidden", e.hidden},
+                 {"validation_r2", JsonDouble(e.validation_r2)},
+                 {"train_mse", JsonDouble(e.train_mse)},
+                 {"seconds", e.seconds},
+                 {"cumulative_seconds", e.cumulative_seconds},
+                 {"operations", e.operations},
+                 {"lm_iterations", e.lm_iterations},
+                 {"evaluations", e.evaluations}});
   }
   return a;
 }
@@ -286,7 +182,8 @@ void RunCompare(const CompareArgs& a) {
   o.lm.seed = a.seed;
   const InitComparison c = CompareInitialisation(data.fit, data.validation, o, limits);
   if (a.json) {
-    PrintJson({{"best_r2", JsonDouble(c.best_r2)}, {"target_r2", JsonDouble(c.target_r2)},
+    PrintJson({{"best_r2", JsonDouble(c.best_r2)},
+               {"target_r2", JsonDouble(c.target_r2)},
                {"multistart_best_r2", JsonDouble(c.multistart_best_r2)},
                {"global_best_r2", JsonDouble(c.global_best_r2)},
                {"multistart_seconds_to_target", JsonDouble(c.multistart_seconds_to_target)},
@@ -295,7 +192,8 @@ void RunCompare(const CompareArgs& a) {
                {"global_operations_to_target", JsonDouble(c.global_operations_to_target)},
                {"global_no_later", c.global_no_later},
                {"global_no_later_operations", c.global_no_later_operations},
-               {"multistart", EntriesJson(c.multistart)}, {"global", EntriesJson(c.global)}});
+               {"multistart", EntriesJson(c.multistart)},
+               {"global", EntriesJson(c.global)}});
   } else {
     std::cout << "best validation R^2 " << FormatDouble(c.best_r2) << " (multi-start LM "
               << FormatDouble(c.multistart_best_r2) << ", global " << a.algorithm << " + LM "
@@ -324,7 +222,8 @@ void RunStudy(const StudyArgs& a) {
   if (a.quick) gp.repeats = 1;
   const SampleFile samples = CollectGrid(*rig, gp);
   const Pairs pairs = AverageRepetitions(samples);
-  const SweepData data = MakeSweepData(pairs, SplitKind::kPaper, 0.2, DeriveSeed(a.seed, 100), limits);
+  const SweepData data =
+      MakeSweepData(pairs, SplitKind::kPaper, 0.2, DeriveSeed(a.seed, 100), limits);
   TrainerOptions bo;
   bo.hidden = a.hidden;
   bo.max_iterations = a.epochs;
@@ -334,8 +233,10 @@ void RunStudy(const StudyArgs& a) {
   Figure8Options fo;
   fo.waypoints = a.waypoints;
   auto* sim = dynamic_cast<SimRig*>(rig.get());
-  if (sim == nullptr) throw InputError("beyond study: needs the simulated rig (--rig sim) for the figure-8");
-  const Figure8 f8 = MakeFigure8(fo, [sim](const Vec3& p) { return sim->EquilibriumTip(p); }, limits);
+  if (sim == nullptr)
+    throw InputError("beyond study: needs the simulated rig (--rig sim) for the figure-8");
+  const Figure8 f8 = MakeFigure8(
+      fo, [sim](const Vec3& p) { return sim->EquilibriumTip(p); }, limits);
   BeyondInputs in;
   in.models = {{"bp", bp.get()}};
   in.samples = &samples;
@@ -358,9 +259,11 @@ void RunStudy(const StudyArgs& a) {
   }
   MakeDirectories(a.out + "/figures");
   WriteFileAtomic(a.out + "/figures/" + r.figure.name + ".svg", Plotter().Render(r.figure));
-  WriteFileAtomic(a.out + "/beyond.json",
-                  nlohmann::ordered_json({{"metrics", r.metrics}, {"timing", r.timing}}).dump(1) + "\n");
-  WriteFileAtomic(a.out + "/beyond.md", "## " + r.section.title + "\n\n" + r.section.blocks[0].text + "\n");
+  WriteFileAtomic(
+      a.out + "/beyond.json",
+      nlohmann::ordered_json({{"metrics", r.metrics}, {"timing", r.timing}}).dump(1) + "\n");
+  WriteFileAtomic(a.out + "/beyond.md",
+                  "## " + r.section.title + "\n\n" + r.section.blocks[0].text + "\n");
   if (a.json) {
     PrintJson({{"metrics", r.metrics}, {"timing", r.timing}});
   } else {
@@ -391,7 +294,8 @@ void RegisterBeyondCommands(CLI::App& app) {
         "excitation", "hysteresis excitation: a seeded random walk of commands in both directions");
     cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
     cmd->add_option("--steps", a->steps, "commands")->capture_default_str();
-    cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")->capture_default_str();
+    cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")
+        ->capture_default_str();
     AddRigArgs(cmd, &a->rig, false);
     AddSeedOption(cmd, &a->seed);
     cmd->callback([a] {
@@ -402,12 +306,14 @@ void RegisterBeyondCommands(CLI::App& app) {
     });
   }
 
-  CLI::App* beyond = app.add_subcommand("beyond", "beyond the paper: closed loop, hysteresis, ensembles, global init");
+  CLI::App* beyond = app.add_subcommand(
+      "beyond", "beyond the paper: closed loop, hysteresis, ensembles, global init");
   beyond->require_subcommand(1);
   {
     auto a = std::make_shared<BeyondTrainArgs>();
     CLI::App* cmd = beyond->add_subcommand("train", "train an ensemble or a bp-hysteresis model");
-    cmd->add_option("--data", a->data, "samples file in collection order (CSV, DATA.md)")->required();
+    cmd->add_option("--data", a->data, "samples file in collection order (CSV, DATA.md)")
+        ->required();
     cmd->add_option("--model", a->model, "ensemble | bp-hysteresis")->required();
     cmd->add_option("--out", a->out, "model file to write")->required();
     cmd->add_option("--hidden", a->hidden, "hidden neurons")->capture_default_str();
@@ -432,7 +338,8 @@ void RegisterBeyondCommands(CLI::App& app) {
     CLI::App* cmd = beyond->add_subcommand("drive", "closed-loop drive of any model file");
     cmd->add_option("--model", a->model, "model file")->required();
     cmd->add_option("--targets", a->targets, "targets file (CSV, DATA.md)")->required();
-    cmd->add_option("--out", a->out, "run file to write (run.csv plus iterations, commands, error_before_mm)")
+    cmd->add_option("--out", a->out,
+                    "run file to write (run.csv plus iterations, commands, error_before_mm)")
         ->required();
     AddClosedLoopOptions(cmd, &a->closed_loop);
     AddRigArgs(cmd, &a->rig, false);
@@ -446,14 +353,18 @@ void RegisterBeyondCommands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<CompareArgs>();
-    CLI::App* cmd = beyond->add_subcommand("compare-init", "global-search init + LM against multi-start LM");
+    CLI::App* cmd =
+        beyond->add_subcommand("compare-init", "global-search init + LM against multi-start LM");
     cmd->add_option("--data", a->data, "samples file (CSV, DATA.md)")->required();
     cmd->add_option("--from", a->from, "smallest hidden size")->capture_default_str();
     cmd->add_option("--to", a->to, "largest hidden size")->capture_default_str();
-    cmd->add_option("--restarts", a->restarts, "multi-start LM's starts per size")->capture_default_str();
+    cmd->add_option("--restarts", a->restarts, "multi-start LM's starts per size")
+        ->capture_default_str();
     cmd->add_option("--algorithm", a->algorithm, "esch | crs2 | isres")->capture_default_str();
-    cmd->add_option("--budget", a->budget, "equal compute as: time | operations")->capture_default_str();
-    cmd->add_option("--evaluations", a->evaluations, "cap on the search's loss evaluations")->capture_default_str();
+    cmd->add_option("--budget", a->budget, "equal compute as: time | operations")
+        ->capture_default_str();
+    cmd->add_option("--evaluations", a->evaluations, "cap on the search's loss evaluations")
+        ->capture_default_str();
     cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
     cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
     AddLimitsOption(cmd, &a->limits);
@@ -463,13 +374,16 @@ void RegisterBeyondCommands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<StudyArgs>();
-    CLI::App* cmd = beyond->add_subcommand("study", "every extension on the rig against the plain BP network");
+    CLI::App* cmd =
+        beyond->add_subcommand("study", "every extension on the rig against the plain BP network");
     cmd->add_option("--out", a->out, "directory to write into")->required();
-    cmd->add_option("--hidden", a->hidden, "hidden neurons of the plain BP network")->capture_default_str();
+    cmd->add_option("--hidden", a->hidden, "hidden neurons of the plain BP network")
+        ->capture_default_str();
     cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
     cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
     cmd->add_option("--waypoints", a->waypoints, "figure-8 waypoints")->capture_default_str();
-    cmd->add_option("--from", a->from, "init comparison: smallest hidden size")->capture_default_str();
+    cmd->add_option("--from", a->from, "init comparison: smallest hidden size")
+        ->capture_default_str();
     cmd->add_option("--to", a->to, "init comparison: largest hidden size")->capture_default_str();
     cmd->add_flag("--quick", a->quick, "one grid pass, fewer corrections, members and starts");
     AddRigArgs(cmd, &a->rig, false);

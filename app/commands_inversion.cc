@@ -7,10 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "app/cli_common.h"
 #include "app/train_command.h"
@@ -97,7 +96,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     if (analytical == nullptr) {
       throw FileError(args.calibration_path, 0, 0,
                       "--calibration: expected an analytical model file (kind 'analytical'), "
-                      "got kind '" + std::string(cal.model->kind()) + "'");
+                      "got kind '" +
+                          std::string(cal.model->kind()) + "'");
     }
     forward = std::make_unique<AnalyticalForwardModel>(analytical->parameters());
     // Nothing is fitted here: the forward model's loss on the training rows.
@@ -138,8 +138,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   j["n_train"] = train.size();
   j["n_test"] = test.size();
   j["out"] = args.out_path;
-  text << "forward tip RMS error " << train_rms << " mm on " << train.size()
-       << " training rows, " << test_rms << " mm on " << test.size() << " test rows\n"
+  text << "forward tip RMS error " << train_rms << " mm on " << train.size() << " training rows, "
+       << test_rms << " mm on " << test.size() << " test rows\n"
        << model.name() << ", unreachable beyond " << model.options().tolerance_mm << " mm\n"
        << "wrote " << args.out_path << "\n";
   out.text = text.str();

@@ -104,12 +104,13 @@ void RunPredict(const PredictArgs& args) {
   int flagged = 0;
   if (ensemble != nullptr) {
     WriteEnsemblePredictions(args.out_path, *ensemble, targets, comments);
-    for (const auto& t : targets) flagged += ensemble->PredictWithUncertainty(t.tip_mm).high_uncertainty;
+    for (const auto& t : targets)
+      flagged += ensemble->PredictWithUncertainty(t.tip_mm).high_uncertainty;
   } else {
     WritePredictions(args.out_path, rows, comments);
   }
-  std::cout << "wrote " << rows.size() << " predictions to " << args.out_path << " ("
-            << clamped << " clamped, " << unreachable << " unreachable"
+  std::cout << "wrote " << rows.size() << " predictions to " << args.out_path << " (" << clamped
+            << " clamped, " << unreachable << " unreachable"
             << (ensemble != nullptr ? ", " + std::to_string(flagged) + " high-uncertainty" : "")
             << ")\n";
 }
@@ -158,14 +159,12 @@ void RunEvaluate(const EvaluateArgs& args) {
   }
   std::printf("%s on %zu test rows of %s (split %s)\n", loaded.model->name().c_str(), test.size(),
               args.data_path.c_str(), std::string(ToString(split_kind)).c_str());
-  std::printf("  MAPE     %.3f %% (%d pairs with 0 kPa excluded)\n", m.mape_pct,
-              m.n_zero_excluded);
+  std::printf("  MAPE     %.3f %% (%d pairs with 0 kPa excluded)\n", m.mape_pct, m.n_zero_excluded);
   std::printf("  max APE  %.3f %%\n", m.max_ape_pct);
   std::printf("  R^2      %.5f\n", m.r2);
   std::printf("  RMSE     %.3f kPa (%.3f %% of the %s kPa span)\n", m.rmse_kpa, m.rmse_pct_span,
               loaded.model->limits().ToString().c_str());
-  std::printf("  status   %d clamped, %d unreachable of %zu\n", clamped, unreachable,
-              test.size());
+  std::printf("  status   %d clamped, %d unreachable of %zu\n", clamped, unreachable, test.size());
 }
 
 }  // namespace

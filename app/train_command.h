@@ -8,12 +8,11 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/progress.h"
 #include "core/types.h"
@@ -28,28 +27,28 @@ namespace softik::app {
 // no decay, 1 restart; softik = early stopping within 1000 iterations, the
 // decay grid, 3 restarts per decay); set, they override it.
 struct TrainArgs {
-  std::string data_path;           // --data SAMPLES.csv
-  std::string model = "bp";        // --model bp|bp-hysteresis|ensemble|inversion
-  std::string out_path;            // --out MODEL.json
-  std::string recipe = "softik";   // --recipe softik|paper
-  int hidden = 13;                 // --hidden
-  std::string solver = "lm";       // --solver lm|gd
-  double learning_rate = 0.01;     // --lr (gd)
-  std::optional<int> epochs;       // --epochs: N_T (softik: the early stopping's cap)
-  std::optional<double> goal;      // --goal: N_P, standardised training MSE
-  std::string gd_mode = "batch";   // --gd-mode batch|online
-  std::optional<int> restarts;     // --restarts (softik: per input decay)
-  std::optional<double> input_decay;  // --input-decay (lambda, solvers/trainer.h; softik: no grid)
-  std::optional<int> patience;     // --patience (softik): early stopping's patience, iterations
-  std::optional<double> validation;  // --validation (softik): share of training rows held out
-  int members = 5;                 // --members (ensemble)
-  std::string split = "paper";     // --split paper|all
-  std::uint64_t seed = 1;          // --seed
-  std::string limits = "0:200";    // --limits MIN:MAX kPa
-  int threads = 0;                 // --threads (restarts in parallel; never changes a result)
-  bool json = false;               // --json
-  std::string forward = "bp";      // --forward bp|analytical (inversion)
-  std::string calibration_path;    // --calibration analytical.json (inversion)
+  std::string data_path;               // --data SAMPLES.csv
+  std::string model = "bp";            // --model bp|bp-hysteresis|ensemble|inversion
+  std::string out_path;                // --out MODEL.json
+  std::string recipe = "softik";       // --recipe softik|paper
+  int hidden = 13;                     // --hidden
+  std::string solver = "lm";           // --solver lm|gd
+  double learning_rate = 0.01;         // --lr (gd)
+  std::optional<int> epochs;           // --epochs: N_T (softik: the early stopping's cap)
+  std::optional<double> goal;          // --goal: N_P, standardised training MSE
+  std::string gd_mode = "batch";       // --gd-mode batch|online
+  std::optional<int> restarts;         // --restarts (softik: per input decay)
+  std::optional<double> input_decay;   // --input-decay (lambda, solvers/trainer.h; softik: no grid)
+  std::optional<int> patience;         // --patience (softik): early stopping's patience, iterations
+  std::optional<double> validation;    // --validation (softik): share of training rows held out
+  int members = 5;                     // --members (ensemble)
+  std::string split = "paper";         // --split paper|all
+  std::uint64_t seed = 1;              // --seed
+  std::string limits = "0:200";        // --limits MIN:MAX kPa
+  int threads = 0;                     // --threads (restarts in parallel; never changes a result)
+  bool json = false;                   // --json
+  std::string forward = "bp";          // --forward bp|analytical (inversion)
+  std::string calibration_path;        // --calibration analytical.json (inversion)
   std::optional<double> tolerance_mm;  // --tolerance-mm (inversion): reachable within this
   // Not an option: when set, the training stops once *stop is true (the
   // Python module's Ctrl-C; solvers/trainer.h TrainerOptions::stop).

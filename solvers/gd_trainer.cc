@@ -54,8 +54,8 @@ void AddDecayGradient(int hidden, double lambda, const std::vector<double>& p, d
 
 class GdTrainer final : public Trainer {
  public:
-  using Trainer::Trainer;
   using Trainer::Minimise;
+  using Trainer::Trainer;
 
   TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params,
                        const EarlyStopping& stopping) const override {
@@ -95,8 +95,7 @@ class GdTrainer final : public Trainer {
       run.goal_reached = true;
       run.termination = "goal reached";
     }
-    while (!run.goal_reached && !stopped_early && epoch < o.max_iterations &&
-           !o.StopRequested()) {
+    while (!run.goal_reached && !stopped_early && epoch < o.max_iterations && !o.StopRequested()) {
       ++epoch;
       previous = p;
       if (o.gd_mode == GdMode::kBatch) {
@@ -104,8 +103,8 @@ class GdTrainer final : public Trainer {
         std::fill(grad.begin(), grad.end(), 0.0);
         const double scale = 1.0 / (3.0 * static_cast<double>(n_rows));
         for (std::size_t n = 0; n < n_rows; ++n) {
-          BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(),
-                                        data.targets[n].data(), scale, grad.data());
+          BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(), data.targets[n].data(),
+                                        scale, grad.data());
         }
         AddDecayGradient(m, o.input_decay, p, grad.data());
         for (std::size_t k = 0; k < p.size(); ++k) p[k] -= eta * grad[k];  // eq. (7)
@@ -115,16 +114,16 @@ class GdTrainer final : public Trainer {
         // dE_n/dtheta = 1/K sum_q e_q d out_q / d theta.
         for (std::size_t n : order) {
           std::fill(grad.begin(), grad.end(), 0.0);
-          BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(),
-                                        data.targets[n].data(), 1.0 / 3.0, grad.data());
+          BpNetwork::AccumulateGradient(m, p.data(), data.inputs[n].data(), data.targets[n].data(),
+                                        1.0 / 3.0, grad.data());
           AddDecayGradient(m, online_decay, p, grad.data());
           for (std::size_t k = 0; k < p.size(); ++k) p[k] -= eta * grad[k];  // eq. (7)
         }
       }
       mse = StandardisedMse(m, p, data);
       if (!std::isfinite(mse) || mse > kDivergenceFactor * std::max(run.initial_mse, 1.0)) {
-        run.termination = std::isfinite(mse) ? "diverged (loss grew 1e6-fold)"
-                                             : "diverged (loss not finite)";
+        run.termination =
+            std::isfinite(mse) ? "diverged (loss grew 1e6-fold)" : "diverged (loss not finite)";
         p = previous;
         mse = StandardisedMse(m, p, data);
         --epoch;

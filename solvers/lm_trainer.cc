@@ -33,8 +33,13 @@ class GoalCallback final : public ceres::IterationCallback {
   GoalCallback(double goal_mse, TrainingRun* run, int hidden, double input_decay,
                const std::vector<double>* params, const TrainerOptions* options,
                const EarlyStopping* stopping)
-      : goal_mse_(goal_mse), run_(run), hidden_(hidden), input_decay_(input_decay), params_(params),
-        options_(options), stopping_(stopping) {}
+      : goal_mse_(goal_mse),
+        run_(run),
+        hidden_(hidden),
+        input_decay_(input_decay),
+        params_(params),
+        options_(options),
+        stopping_(stopping) {}
 
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (options_->StopRequested()) return ceres::SOLVER_ABORT;
@@ -84,8 +89,8 @@ class GoalCallback final : public ceres::IterationCallback {
 
 class LmTrainer final : public Trainer {
  public:
-  using Trainer::Trainer;
   using Trainer::Minimise;
+  using Trainer::Trainer;
 
   TrainingRun Minimise(const StandardisedData& data, std::vector<double>* params,
                        const EarlyStopping& stopping) const override {
@@ -122,9 +127,8 @@ class LmTrainer final : public Trainer {
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
 
-    run.iterations = summary.iterations.empty()
-                         ? 0
-                         : static_cast<int>(summary.iterations.size()) - 1;
+    run.iterations =
+        summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size()) - 1;
     const bool restored = validate && !callback.best_params().empty() &&
                           run.best_iteration != callback.last_iteration();
     if (restored) *params = callback.best_params();

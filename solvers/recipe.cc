@@ -249,7 +249,8 @@ BpNetwork TrainBpNetworkRecipe(const std::vector<Vec3>& inputs, const std::vecto
     network.set_parameters(params[best]);
     final_run.iterations = w.best_iteration;
     final_run.final_mse = StandardisedMse(base.hidden, params[best], fit);
-    final_run.initial_mse = StandardisedMse(base.hidden, InitialParameters(final_options, w.restart), fit);
+    final_run.initial_mse =
+        StandardisedMse(base.hidden, InitialParameters(final_options, w.restart), fit);
     final_run.termination = "early stopping (validation)";
   }
   if (base.StopRequested()) throw RuntimeError("training interrupted");

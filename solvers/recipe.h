@@ -66,8 +66,8 @@ TrainerOptions SoftikRecipeTrainerOptions();
 struct RecipeCandidate {
   double input_decay = 0.0;
   int restart = 0;
-  int iterations = 0;       // run on the fit rows
-  int best_iteration = 0;   // the lowest validation MSE's
+  int iterations = 0;      // run on the fit rows
+  int best_iteration = 0;  // the lowest validation MSE's
   double validation_mse = 0.0;
 };
 

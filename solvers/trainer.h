@@ -61,21 +61,21 @@ std::string_view ToString(GdMode mode);
 std::string_view ToString(InitKind kind);
 
 struct TrainerOptions {
-  int hidden = 13;                           // m, hidden neurons (paper: 13)
+  int hidden = 13;  // m, hidden neurons (paper: 13)
   TrainerKind solver = TrainerKind::kLevenbergMarquardt;
-  double learning_rate = 0.01;               // eta of eq. (7); gd only
-  int max_iterations = 500;                  // N_T: LM iterations or GD epochs
+  double learning_rate = 0.01;  // eta of eq. (7); gd only
+  int max_iterations = 500;     // N_T: LM iterations or GD epochs
   // N_P: stop when training MSE <= goal (0: never). The paper's 0.01 stops LM
   // after ~10-15 iterations on the simulated grid, underfitting (test R^2
   // ~0.97, like the paper's 0.9767); 0.001 gives R^2 ~0.995, MAPE ~4 %.
   double goal_mse = 0.01;
   GdMode gd_mode = GdMode::kBatch;
   InitKind init = InitKind::kNguyenWidrow;
-  double init_scale = 0.5;                   // output weights (and uniform init) in [-s, s]
-  std::uint64_t seed = 1;                    // same seed -> bit-identical weights
-  double input_decay = 0.0;                  // lambda above; 0: none (the paper)
-  int restarts = 1;                          // random initialisations; the lowest final MSE wins
-  int num_threads = 1;                       // restarts in parallel; never changes the result
+  double init_scale = 0.5;   // output weights (and uniform init) in [-s, s]
+  std::uint64_t seed = 1;    // same seed -> bit-identical weights
+  double input_decay = 0.0;  // lambda above; 0: none (the paper)
+  int restarts = 1;          // random initialisations; the lowest final MSE wins
+  int num_threads = 1;       // restarts in parallel; never changes the result
   // Ceres LM tolerances (ceres::Solver::Options meaning).
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
@@ -115,7 +115,7 @@ struct EarlyStopping {
 
 // One training run from one initialisation.
 struct TrainingRun {
-  int iterations = 0;                // LM iterations or GD epochs done
+  int iterations = 0;  // LM iterations or GD epochs done
   // With early stopping: the iteration whose parameters were returned and
   // its validation MSE (otherwise -1 and NaN).
   int best_iteration = -1;
@@ -123,12 +123,12 @@ struct TrainingRun {
   std::vector<double> loss_history;  // training MSE at iterations 0, 10, 20, ... and the last
   double initial_mse = 0.0;
   double final_mse = 0.0;
-  std::string termination;           // "goal reached", "max iterations", "diverged", "ceres: ..."
+  std::string termination;  // "goal reached", "max iterations", "diverged", "ceres: ..."
   bool goal_reached = false;
 };
 
 struct TrainingSummary {
-  std::string solver;                // "lm" or "gd" (+ mode)
+  std::string solver;  // "lm" or "gd" (+ mode)
   int hidden = 0;
   int num_parameters = 0;
   int num_rows = 0;                  // training rows N
@@ -139,18 +139,17 @@ struct TrainingSummary {
   double final_mse = 0.0;            // training MSE, standardised outputs (the reported train_loss)
   std::string termination;           // of the best restart
   bool goal_reached = false;
-  int restarts = 0;                  // run
-  int best_restart = 0;              // 0-based index of the winner
+  int restarts = 0;      // run
+  int best_restart = 0;  // 0-based index of the winner
   int restarts_reaching_goal = 0;
-  double seconds = 0.0;              // wall time of Train
+  double seconds = 0.0;  // wall time of Train
 
   // One line: "lm 3-13-3: 37 iterations, MSE 0.21 -> 0.0093, goal reached, 0.05 s".
   std::string BriefReport() const;
 };
 
 // Training MSE (standardised) of `params` on `data` (the loss above, x2).
-double StandardisedMse(int hidden, const std::vector<double>& params,
-                       const StandardisedData& data);
+double StandardisedMse(int hidden, const std::vector<double>& params, const StandardisedData& data);
 
 // sum_ij v_ij^2 over the input -> hidden weights of `params` (the decay term
 // above without lambda/2).

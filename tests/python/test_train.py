@@ -28,6 +28,9 @@ def _probe_tips(data_dir):
     ({"solver": "gd", "lr": 0.05, "epochs": 200, "gd_mode": "online", "split": "all"},
      ["--solver", "gd", "--lr", 0.05, "--epochs", 200, "--gd-mode", "online", "--split", "all"]),
     ({"input_decay": 1e-4, "limits": (0, 180)}, ["--input-decay", 1e-4, "--limits", "0:180"]),
+    ({"recipe": "paper", "restarts": 2}, ["--recipe", "paper", "--restarts", 2]),
+    ({"patience": 10, "validation": 0.3, "epochs": 80},
+     ["--patience", 10, "--validation", 0.3, "--epochs", 80]),
 ])
 def test_python_training_equals_cli_training(data_dir, tmp_path, cli, options, flags):
     samples = data_dir / "samples.csv"
@@ -131,8 +134,8 @@ def test_ctrl_c_stops_a_long_training(data_dir):
         print("start", flush=True)
         t = time.perf_counter()
         try:
-            softik.train({str(data_dir / 'samples.csv')!r}, goal=0.0, epochs=100000,
-                         solver="gd", lr=0.01, threads=1)
+            softik.train({str(data_dir / 'samples.csv')!r}, recipe="paper", goal=0.0,
+                         epochs=100000, solver="gd", lr=0.01, threads=1)
         except KeyboardInterrupt:
             print("interrupted after %.2f s" % (time.perf_counter() - t), flush=True)
             sys.exit(7)

@@ -239,10 +239,11 @@ def train(samples, model="bp", seed=1, out=None, **options):
 
     ``samples``: a samples file's path, a :class:`Samples`, or a
     ``(pressures, tips)`` pair of (N, 3) arrays. ``options`` are the CLI's,
-    with ``_`` for ``-`` and the same defaults: hidden=13, solver="lm", lr=0.01,
-    epochs=500, goal=0.01, gd_mode="batch", restarts, input_decay, split="paper",
-    limits="0:200" (or a (min, max) pair), threads=0, and for model="inversion"
-    forward="bp", calibration=PATH, tolerance_mm. Returns the :class:`Model`
+    with ``_`` for ``-`` and the same defaults: recipe="softik" (or "paper"),
+    hidden=13, solver="lm", lr=0.01, epochs, goal, gd_mode="batch", restarts,
+    input_decay, patience, validation (unset: the recipe's), split="paper",
+    limits="0:200" (or a (min, max) pair), threads=0, members (ensemble), and
+    for model="inversion" forward="bp", calibration=PATH, tolerance_mm. Returns the :class:`Model`
     (its ``training`` is the CLI's ``--json`` report); ``out`` also keeps the
     model file, byte for byte what ``softik train`` writes.
     """
