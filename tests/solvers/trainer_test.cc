@@ -8,6 +8,7 @@
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -16,6 +17,7 @@
 
 #include "core/error.h"
 #include "solvers/bp_cost_function.h"
+#include "solvers/recipe.h"
 #include "solvers/train_bp.h"
 #include "tests/models/bp_test_data.h"
 
@@ -478,6 +480,76 @@ TEST(InputDecay, GdBatchStepAddsLambdaTimesTheInputWeights) {
   MakeTrainer(o)->Minimise(data, &online_decayed);
   EXPECT_LT(InputWeightSquaredNorm(o.hidden, online_decayed),
             InputWeightSquaredNorm(o.hidden, online_plain));
+}
+
+}  // namespace
+}  // namespace softik
+
+namespace softik {
+namespace {
+
+// Validation rows: a seeded share of the groups, whole groups together, the
+// same for the same seed, refused when too few rows would be left to fit.
+TEST(RecipeValidationRows, WholeGroupsSeededShare) {
+  std::vector<std::size_t> groups;
+  for (std::size_t g = 0; g < 20; ++g) {
+    for (int r = 0; r < 3; ++r) groups.push_back(g);
+  }
+  const std::vector<bool> held = ValidationRows(groups.size(), &groups, 0.2, 7);
+  ASSERT_EQ(held.size(), 60u);
+  std::size_t n_held = 0;
+  for (std::size_t i = 0; i < held.size(); ++i) {
+    n_held += held[i];
+    EXPECT_EQ(held[i], held[3 * (i / 3)]) << i;  // a group is held out whole
+  }
+  EXPECT_EQ(n_held, 4u * 3u);  // 0.2 of the 20 groups
+  EXPECT_EQ(held, ValidationRows(groups.size(), &groups, 0.2, 7));
+  EXPECT_NE(held, ValidationRows(groups.size(), &groups, 0.2, 8));
+  const std::vector<bool> rows = ValidationRows(50, nullptr, 0.2, 7);
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), true), 10);
+  EXPECT_THROW(ValidationRows(4, nullptr, 0.2, 7), Error);
+  EXPECT_THROW(ValidationRows(50, nullptr, 0.0, 7), Error);
+}
+
+// The softik recipe: decays x restarts candidates, the winner the lowest
+// validation MSE, each candidate early-stopped at its lowest validation MSE,
+// the result independent of the thread count.
+TEST(RecipeTraining, ChoosesTheLowestValidationMseWhateverTheThreads) {
+  const Pairs train = PaperTrain(testing::SyntheticGrid());
+  SoftikRecipe recipe;
+  recipe.input_decays = {1e-5, 1e-3};
+  recipe.patience = 20;
+  TrainerOptions base = SoftikRecipeTrainerOptions();
+  base.max_iterations = 150;
+  base.restarts = 2;
+  base.hidden = 6;
+  base.num_threads = 1;
+  RecipeChoice c1, c2;
+  TrainingSummary s;
+  const BpNetwork n1 =
+      TrainBpNetworkRecipe(train.tips_mm, train.pressures_kpa, nullptr, recipe, base, &s, &c1);
+  base.num_threads = 2;
+  const BpNetwork n2 =
+      TrainBpNetworkRecipe(train.tips_mm, train.pressures_kpa, nullptr, recipe, base, nullptr, &c2);
+  EXPECT_EQ(n1.parameters(), n2.parameters());
+  ASSERT_EQ(c1.candidates.size(), 4u);
+  EXPECT_EQ(c1.fit_rows + c1.validation_rows, train.size());
+  double lowest = c1.candidates[0].validation_mse;
+  for (const RecipeCandidate& k : c1.candidates) {
+    EXPECT_LE(k.best_iteration, k.iterations);
+    EXPECT_LE(k.iterations, 150);
+    lowest = std::min(lowest, k.validation_mse);
+  }
+  EXPECT_EQ(c1.validation_mse, lowest);
+  EXPECT_TRUE(c1.input_decay == 1e-5 || c1.input_decay == 1e-3);
+  EXPECT_EQ(s.restarts, 4);
+  EXPECT_LT(s.final_mse, s.initial_mse);
+  // The choice, fixed for another network: its decay and iterations, no goal.
+  const TrainerOptions fixed = ChosenOptions(base, c1);
+  EXPECT_EQ(fixed.input_decay, c1.input_decay);
+  EXPECT_EQ(fixed.max_iterations, c1.iterations);
+  EXPECT_EQ(fixed.goal_mse, 0.0);
+  EXPECT_EQ(fixed.restarts, 1);
 }
 
 }  // namespace
