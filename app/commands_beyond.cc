@@ -1,13 +1,14 @@
 // Beyond the paper (issue 8): `softik collect excitation` (a hysteresis
-// excitation run), `softik beyond train` (the ensemble and bp-hysteresis
-// kinds), `softik beyond drive` (closed-loop driving of any model file),
-// `softik beyond compare-init` (global-search init against multi-start LM),
-// and `softik beyond study` (every extension on a rig, measured against the
-// plain BP network). Parse, call the libraries, print.
+// excitation run), `softik beyond train` (`softik train` for the ensemble
+// and bp-hysteresis kinds, app/commands_train_beyond.cc), `softik beyond drive` (closed-loop
+// driving of any model file), `softik beyond compare-init` (global-search init against multi-start
+// LM), and `softik beyond study` (every extension on a rig, measured against the plain BP network).
+// Parse, call the libraries, print.
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -26,6 +27,7 @@
 #include "hw/sim_rig.h"
 #include "models/model_file.h"
 #include "solvers/global_init.h"
+#include "solvers/recipe.h"
 #include "solvers/train_beyond.h"
 #include "solvers/train_bp.h"
 #include "studies/beyond.h"
@@ -44,64 +46,37 @@ std::unique_ptr<Rig> Make(const RigArgs& a, std::uint64_t seed) {
 }
 
 struct BeyondTrainArgs {
-  std::string data, model, out, limits = "0:200", split = "paper";
+  std::string data, model, out, limits = "0:200", split = "paper", recipe = "softik";
   int hidden = 13, epochs = 500, members = 5, threads = 0;
   double goal = 0.01;
   std::uint64_t seed = 1;
   bool json = false;
+  bool epochs_given = false, goal_given = false;
 };
 
+// `softik beyond train`: `softik train --model ensemble|bp-hysteresis`.
 void RunTrain(const BeyondTrainArgs& a) {
-  const PressureLimits limits = ParseLimits(a.limits, "--limits");
-  CheckOutputFile("--out", a.out, {{"--data", a.data}});
-  const SampleFile samples = ReadSamples(a.data);
-  const Pairs pairs = AverageRepetitions(samples);
-  const Split split = MakeSplit(pairs, ParseSplit(a.split));
-  const Pairs train = Subset(pairs, split.train);
-  TrainerOptions o;
-  o.hidden = a.hidden;
-  o.max_iterations = a.epochs;
-  o.goal_mse = a.goal;
-  o.seed = a.seed;
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(why);
-  std::unique_ptr<InverseModel> model;
-  nlohmann::ordered_json j;
-  if (a.model == "ensemble") {
-    EnsembleOptions eo;
-    eo.members = a.members;
-    eo.num_threads = a.threads;
-    EnsembleSummary s;
-    model = WithProgress("train", [&] { return TrainEnsemble(train, eo, o, limits, &s); });
-    j = {{"kind", "ensemble"}, {"members", s.members}, {"flag_threshold_kpa", s.flag_threshold_kpa},
-         {"seconds", s.seconds}};
-  } else if (a.model == "bp-hysteresis") {
-    std::set<std::array<double, 3>> keep;
-    for (const Vec3& p : train.pressures_kpa) keep.insert({p[0], p[1], p[2]});
-    std::vector<HistorySample> rows;
-    for (const HistorySample& h : WithHistory(samples, limits)) {
-      if (keep.count({h.commanded_kpa[0], h.commanded_kpa[1], h.commanded_kpa[2]})) rows.push_back(h);
-    }
-    HysteresisSummary s;
-    model = WithProgress("train",
-                         [&] { return TrainHysteresisModel(rows, HysteresisOptions{}, o, limits, &s); });
-    j = {{"kind", "bp-hysteresis"},
-         {"offset_kpa", {s.offset_kpa[0], s.offset_kpa[1], s.offset_kpa[2]}},
-         {"delta_kpa", s.delta_kpa}, {"rows", s.rows}, {"train_loss", s.final_mse},
-         {"residual_rms_kpa", s.residual_rms_kpa}, {"seconds", s.seconds}};
-  } else {
+  if (a.model != "ensemble" && a.model != "bp-hysteresis") {
     throw InputError("--model must be ensemble or bp-hysteresis (got '" + a.model + "')");
   }
-  Provenance prov;
-  prov.data_path = a.data;
-  prov.data_sha256 = Sha256OfFile(a.data);
-  prov.options_json = o.ToJsonString();
-  prov.seed = a.seed;
-  SaveModel(a.out, *model, prov);
+  TrainArgs t;
+  t.data_path = a.data;
+  t.model = a.model;
+  t.out_path = a.out;
+  t.recipe = a.recipe;
+  t.hidden = a.hidden;
+  if (a.epochs_given) t.epochs = a.epochs;
+  if (a.goal_given) t.goal = a.goal;
+  t.members = a.members;
+  t.split = a.split;
+  t.seed = a.seed;
+  t.limits = a.limits;
+  t.threads = a.threads;
+  const TrainOutcome outcome = Train(t);
   if (a.json) {
-    PrintJson(j);
+    PrintJson(outcome.json);
   } else {
-    std::cout << model->name() << " trained on " << train.size() << " pairs -> " << a.out << "\n";
+    std::cout << outcome.text;
   }
 }
 
@@ -135,15 +110,19 @@ void RunDrive(const DriveArgs& a) {
   const PositionMetrics pb = ComputePositionMetrics(before, rig->length_at_rest_mm());
   const PositionMetrics pa = ComputePositionMetrics(after, rig->length_at_rest_mm());
   if (a.json) {
-    PrintJson({{"model", a.model}, {"n", pa.n}, {"mean_mm", JsonDouble(pa.mean_mm)},
-               {"max_mm", JsonDouble(pa.max_mm)}, {"std_mm", JsonDouble(pa.std_mm)},
+    PrintJson({{"model", a.model},
+               {"n", pa.n},
+               {"mean_mm", JsonDouble(pa.mean_mm)},
+               {"max_mm", JsonDouble(pa.max_mm)},
+               {"std_mm", JsonDouble(pa.std_mm)},
                {"mean_before_mm", JsonDouble(pb.mean_mm)},
                {"mean_iterations", JsonDouble(run.MeanIterations())},
                {"mean_commands", JsonDouble(run.MeanCommands())}});
   } else {
     std::cout << m.model->name() << " closed loop: mean error " << FormatDouble(pb.mean_mm)
               << " mm before correction, " << FormatDouble(pa.mean_mm) << " mm after; "
-              << FormatDouble(run.MeanIterations()) << " corrections per waypoint -> " << a.out << "\n";
+              << FormatDouble(run.MeanIterations()) << " corrections per waypoint -> " << a.out
+              << "\n";
   }
 }
 
@@ -155,7 +134,8 @@ void AddClosedLoopOptions(CLI::App* cmd, ClosedLoopOptions* o) {
   cmd->add_option("--max-step-kpa", o->max_step_kpa,
                   "largest change of a chamber per correction (0: an eighth of the span)")
       ->capture_default_str();
-  cmd->add_option("--damping", o->damping, "Levenberg damping of the correction")->capture_default_str();
+  cmd->add_option("--damping", o->damping, "Levenberg damping of the correction")
+      ->capture_default_str();
 }
 
 struct CompareArgs {
@@ -169,10 +149,14 @@ struct CompareArgs {
 nlohmann::ordered_json EntriesJson(const std::vector<InitComparisonEntry>& entries) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const auto& e : entries) {
-    a.push_back({{"hidden", e.hidden}, {"validation_r2", JsonDouble(e.validation_r2)},
-                 {"train_mse", JsonDouble(e.train_mse)}, {"seconds", e.seconds},
-                 {"cumulative_seconds", e.cumulative_seconds}, {"operations", e.operations},
-                 {"lm_iterations", e.lm_iterations}, {"evaluations", e.evaluations}});
+    a.push_back({{"hidden", e.hidden},
+                 {"validation_r2", JsonDouble(e.validation_r2)},
+                 {"train_mse", JsonDouble(e.train_mse)},
+                 {"seconds", e.seconds},
+                 {"cumulative_seconds", e.cumulative_seconds},
+                 {"operations", e.operations},
+                 {"lm_iterations", e.lm_iterations},
+                 {"evaluations", e.evaluations}});
   }
   return a;
 }
@@ -199,7 +183,8 @@ void RunCompare(const CompareArgs& a) {
   o.lm.seed = a.seed;
   const InitComparison c = CompareInitialisation(data.fit, data.validation, o, limits);
   if (a.json) {
-    PrintJson({{"best_r2", JsonDouble(c.best_r2)}, {"target_r2", JsonDouble(c.target_r2)},
+    PrintJson({{"best_r2", JsonDouble(c.best_r2)},
+               {"target_r2", JsonDouble(c.target_r2)},
                {"multistart_best_r2", JsonDouble(c.multistart_best_r2)},
                {"global_best_r2", JsonDouble(c.global_best_r2)},
                {"multistart_seconds_to_target", JsonDouble(c.multistart_seconds_to_target)},
@@ -208,7 +193,8 @@ void RunCompare(const CompareArgs& a) {
                {"global_operations_to_target", JsonDouble(c.global_operations_to_target)},
                {"global_no_later", c.global_no_later},
                {"global_no_later_operations", c.global_no_later_operations},
-               {"multistart", EntriesJson(c.multistart)}, {"global", EntriesJson(c.global)}});
+               {"multistart", EntriesJson(c.multistart)},
+               {"global", EntriesJson(c.global)}});
   } else {
     std::cout << "best validation R^2 " << FormatDouble(c.best_r2) << " (multi-start LM "
               << FormatDouble(c.multistart_best_r2) << ", global " << a.algorithm << " + LM "
@@ -237,7 +223,8 @@ void RunStudy(const StudyArgs& a) {
   if (a.quick) gp.repeats = 1;
   const SampleFile samples = CollectGrid(*rig, gp);
   const Pairs pairs = AverageRepetitions(samples);
-  const SweepData data = MakeSweepData(pairs, SplitKind::kPaper, 0.2, DeriveSeed(a.seed, 100), limits);
+  const SweepData data =
+      MakeSweepData(pairs, SplitKind::kPaper, 0.2, DeriveSeed(a.seed, 100), limits);
   TrainerOptions bo;
   bo.hidden = a.hidden;
   bo.max_iterations = a.epochs;
@@ -247,8 +234,10 @@ void RunStudy(const StudyArgs& a) {
   Figure8Options fo;
   fo.waypoints = a.waypoints;
   auto* sim = dynamic_cast<SimRig*>(rig.get());
-  if (sim == nullptr) throw InputError("beyond study: needs the simulated rig (--rig sim) for the figure-8");
-  const Figure8 f8 = MakeFigure8(fo, [sim](const Vec3& p) { return sim->EquilibriumTip(p); }, limits);
+  if (sim == nullptr)
+    throw InputError("beyond study: needs the simulated rig (--rig sim) for the figure-8");
+  const Figure8 f8 = MakeFigure8(
+      fo, [sim](const Vec3& p) { return sim->EquilibriumTip(p); }, limits);
   BeyondInputs in;
   in.models = {{"bp", bp.get()}};
   in.samples = &samples;
@@ -271,9 +260,11 @@ void RunStudy(const StudyArgs& a) {
   }
   MakeDirectories(a.out + "/figures");
   WriteFileAtomic(a.out + "/figures/" + r.figure.name + ".svg", Plotter().Render(r.figure));
-  WriteFileAtomic(a.out + "/beyond.json",
-                  nlohmann::ordered_json({{"metrics", r.metrics}, {"timing", r.timing}}).dump(1) + "\n");
-  WriteFileAtomic(a.out + "/beyond.md", "## " + r.section.title + "\n\n" + r.section.blocks[0].text + "\n");
+  WriteFileAtomic(
+      a.out + "/beyond.json",
+      nlohmann::ordered_json({{"metrics", r.metrics}, {"timing", r.timing}}).dump(1) + "\n");
+  WriteFileAtomic(a.out + "/beyond.md",
+                  "## " + r.section.title + "\n\n" + r.section.blocks[0].text + "\n");
   if (a.json) {
     PrintJson({{"metrics", r.metrics}, {"timing", r.timing}});
   } else {
@@ -304,7 +295,8 @@ void RegisterBeyondCommands(CLI::App& app) {
         "excitation", "hysteresis excitation: a seeded random walk of commands in both directions");
     cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
     cmd->add_option("--steps", a->steps, "commands")->capture_default_str();
-    cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")->capture_default_str();
+    cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")
+        ->capture_default_str();
     AddRigArgs(cmd, &a->rig, false);
     AddSeedOption(cmd, &a->seed);
     cmd->callback([a] {
@@ -316,31 +308,40 @@ void RegisterBeyondCommands(CLI::App& app) {
     });
   }
 
-  CLI::App* beyond = app.add_subcommand("beyond", "beyond the paper: closed loop, hysteresis, ensembles, global init");
+  CLI::App* beyond = app.add_subcommand(
+      "beyond", "beyond the paper: closed loop, hysteresis, ensembles, global init");
   beyond->require_subcommand(1);
   {
     auto a = std::make_shared<BeyondTrainArgs>();
     CLI::App* cmd = beyond->add_subcommand("train", "train an ensemble or a bp-hysteresis model");
-    cmd->add_option("--data", a->data, "samples file in collection order (CSV, DATA.md)")->required();
+    cmd->add_option("--data", a->data, "samples file in collection order (CSV, DATA.md)")
+        ->required();
     cmd->add_option("--model", a->model, "ensemble | bp-hysteresis")->required();
     cmd->add_option("--out", a->out, "model file to write")->required();
     cmd->add_option("--hidden", a->hidden, "hidden neurons")->capture_default_str();
-    cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
-    cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
+    cmd->add_option("--recipe", a->recipe, "softik | paper (softik train's --recipe)")
+        ->capture_default_str();
+    cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
+    cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
     cmd->add_option("--members", a->members, "ensemble members")->capture_default_str();
     cmd->add_option("--split", a->split, "paper | all")->capture_default_str();
     AddLimitsOption(cmd, &a->limits);
     AddSeedOption(cmd, &a->seed);
     AddThreadsOption(cmd, &a->threads);
     AddJsonFlag(cmd, &a->json);
-    cmd->callback([a] { RunTrain(*a); });
+    cmd->callback([a, cmd] {
+      a->epochs_given = cmd->count("--epochs") > 0;
+      a->goal_given = cmd->count("--goal") > 0;
+      RunTrain(*a);
+    });
   }
   {
     auto a = std::make_shared<DriveArgs>();
     CLI::App* cmd = beyond->add_subcommand("drive", "closed-loop drive of any model file");
     cmd->add_option("--model", a->model, "model file")->required();
     cmd->add_option("--targets", a->targets, "targets file (CSV, DATA.md)")->required();
-    cmd->add_option("--out", a->out, "run file to write (run.csv plus iterations, commands, error_before_mm)")
+    cmd->add_option("--out", a->out,
+                    "run file to write (run.csv plus iterations, commands, error_before_mm)")
         ->required();
     AddClosedLoopOptions(cmd, &a->closed_loop);
     AddRigArgs(cmd, &a->rig, false);
@@ -354,14 +355,18 @@ void RegisterBeyondCommands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<CompareArgs>();
-    CLI::App* cmd = beyond->add_subcommand("compare-init", "global-search init + LM against multi-start LM");
+    CLI::App* cmd =
+        beyond->add_subcommand("compare-init", "global-search init + LM against multi-start LM");
     cmd->add_option("--data", a->data, "samples file (CSV, DATA.md)")->required();
     cmd->add_option("--from", a->from, "smallest hidden size")->capture_default_str();
     cmd->add_option("--to", a->to, "largest hidden size")->capture_default_str();
-    cmd->add_option("--restarts", a->restarts, "multi-start LM's starts per size")->capture_default_str();
+    cmd->add_option("--restarts", a->restarts, "multi-start LM's starts per size")
+        ->capture_default_str();
     cmd->add_option("--algorithm", a->algorithm, "esch | crs2 | isres")->capture_default_str();
-    cmd->add_option("--budget", a->budget, "equal compute as: time | operations")->capture_default_str();
-    cmd->add_option("--evaluations", a->evaluations, "cap on the search's loss evaluations")->capture_default_str();
+    cmd->add_option("--budget", a->budget, "equal compute as: time | operations")
+        ->capture_default_str();
+    cmd->add_option("--evaluations", a->evaluations, "cap on the search's loss evaluations")
+        ->capture_default_str();
     cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
     cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
     AddLimitsOption(cmd, &a->limits);
@@ -371,13 +376,16 @@ void RegisterBeyondCommands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<StudyArgs>();
-    CLI::App* cmd = beyond->add_subcommand("study", "every extension on the rig against the plain BP network");
+    CLI::App* cmd =
+        beyond->add_subcommand("study", "every extension on the rig against the plain BP network");
     cmd->add_option("--out", a->out, "directory to write into")->required();
-    cmd->add_option("--hidden", a->hidden, "hidden neurons of the plain BP network")->capture_default_str();
+    cmd->add_option("--hidden", a->hidden, "hidden neurons of the plain BP network")
+        ->capture_default_str();
     cmd->add_option("--epochs", a->epochs, "LM iterations at most")->capture_default_str();
     cmd->add_option("--goal", a->goal, "goal training MSE (standardised)")->capture_default_str();
     cmd->add_option("--waypoints", a->waypoints, "figure-8 waypoints")->capture_default_str();
-    cmd->add_option("--from", a->from, "init comparison: smallest hidden size")->capture_default_str();
+    cmd->add_option("--from", a->from, "init comparison: smallest hidden size")
+        ->capture_default_str();
     cmd->add_option("--to", a->to, "init comparison: largest hidden size")->capture_default_str();
     cmd->add_flag("--quick", a->quick, "one grid pass, fewer corrections, members and starts");
     AddRigArgs(cmd, &a->rig, false);

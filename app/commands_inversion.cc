@@ -7,10 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "app/cli_common.h"
 #include "app/train_command.h"
@@ -54,7 +53,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   }
   // Validate the trainer and inversion options up front even for the
   // analytical forward model, so a bad option never passes silently.
-  const TrainerOptions trainer_options = MakeTrainerOptions(args);
+  const NetworkTraining training = MakeNetworkTraining(args);
+  const TrainerOptions& trainer_options = training.options;
   InversionOptions inversion_options;
   if (args.tolerance_mm) {
     inversion_options.tolerance_mm = *args.tolerance_mm;
@@ -74,7 +74,12 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   std::ostringstream text;
   if (args.forward == "bp") {
     TrainingSummary s;
-    forward = WithProgress("train", [&] { return TrainBpForward(train, trainer_options, &s); });
+    RecipeChoice choice;
+    forward = WithProgress("train", [&]() -> std::unique_ptr<ForwardModel> {
+      if (training.recipe == RecipeKind::kPaper) return TrainBpForward(train, trainer_options, &s);
+      return std::make_unique<BpForwardModel>(
+          TrainNetwork(training, train.pressures_kpa, train.tips_mm, nullptr, &s, &choice));
+    });
     j["iterations"] = s.iterations;
     j["train_loss"] = JsonDouble(s.final_mse);
     j["train_loss_units"] = "standardised MSE of the forward network";
@@ -82,7 +87,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     j["goal_reached"] = s.goal_reached;
     j["solver"] = s.solver;
     j["hidden"] = s.hidden;
-    opts = nlohmann::ordered_json::parse(trainer_options.ToJsonString());
+    opts = TrainingOptionsJson(training, &choice);
+    j["recipe"] = std::string(ToString(training.recipe));
     text << "forward BP network (pressures -> tip): " << s.BriefReport() << "\n";
   } else {
     const LoadedModel cal = LoadModel(args.calibration_path);
@@ -90,7 +96,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     if (analytical == nullptr) {
       throw FileError(args.calibration_path, 0, 0,
                       "--calibration: expected an analytical model file (kind 'analytical'), "
-                      "got kind '" + std::string(cal.model->kind()) + "'");
+                      "got kind '" +
+                          std::string(cal.model->kind()) + "'");
     }
     forward = std::make_unique<AnalyticalForwardModel>(analytical->parameters());
     // Nothing is fitted here: the forward model's loss on the training rows.
@@ -131,8 +138,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
   j["n_train"] = train.size();
   j["n_test"] = test.size();
   j["out"] = args.out_path;
-  text << "forward tip RMS error " << train_rms << " mm on " << train.size()
-       << " training rows, " << test_rms << " mm on " << test.size() << " test rows\n"
+  text << "forward tip RMS error " << train_rms << " mm on " << train.size() << " training rows, "
+       << test_rms << " mm on " << test.size() << " test rows\n"
        << model.name() << ", unreachable beyond " << model.options().tolerance_mm << " mm\n"
        << "wrote " << args.out_path << "\n";
   out.text = text.str();
