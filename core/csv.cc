@@ -182,21 +182,20 @@ class CsvReader::Source {
 };
 
 CsvReader::CsvReader(const std::string& path) : source_(std::make_unique<Source>(path)) {
+  ReadHeader(path);
+}
+
+CsvReader::CsvReader(const std::string& path, std::string_view text)
+    : source_(std::make_unique<Source>(text)) {
+  ReadHeader(path);
+}
+
+void CsvReader::ReadHeader(const std::string& path) {
   path_ = path;
   Row row;
   if (!NextFields(&row)) throw FileError(path, 1, 1, "empty file: no header line");
   // Empty or repeated names (a spreadsheet's stray columns) are kept: a
   // column nobody asks for is ignored, and Find() refuses a repeated name.
-  header_ = std::move(row.fields);
-  header_cols_ = std::move(row.cols);
-  header_line_ = row.line;
-}
-
-CsvReader::CsvReader(const std::string& path, std::string_view text)
-    : source_(std::make_unique<Source>(text)) {
-  path_ = path;
-  Row row;
-  if (!NextFields(&row)) throw FileError(path, 1, 1, "empty file: no header line");
   header_ = std::move(row.fields);
   header_cols_ = std::move(row.cols);
   header_line_ = row.line;

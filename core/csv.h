@@ -75,6 +75,8 @@ class CsvReader : public CsvHeader {
 
  private:
   class Source;
+  // Reads up to and including the header line of the file called `path`.
+  void ReadHeader(const std::string& path);
   // The next line that is not a comment or blank, split; false at the end.
   bool NextFields(Row* row);
 

@@ -217,17 +217,6 @@ TEST(BpSimGridTest, PaperSplitReachesTheGoalAndTheAccuracyTargets) {
   EXPECT_LT(gd["train_loss"].get<double>(), gd["initial_loss"].get<double>());
 }
 
-}  // namespace
-}  // namespace softik
-
-namespace softik {
-namespace {
-
-using testing::ReadText;
-using testing::RunSoftik;
-using testing::ScratchDir;
-using testing::WriteText;
-
 // The samples file `csv` with the tip of every row whose p1 is one of
 // `levels_kpa` moved by `shift_mm`.
 std::string ShiftRows(const std::string& csv, const std::vector<double>& levels_kpa,
