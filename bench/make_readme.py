@@ -380,6 +380,33 @@ def large_file_section(path):
     return lines
 
 
+def recipe_section(path):
+    """bench/recipe-r2's figures: test R^2 of softik's recipe and the paper's
+    on grid seeds 1-8 of the simulated rig."""
+    if not os.path.exists(path):
+        return ["`bench/recipe-r2` has not run (recipe_r2.json missing)."]
+    r = load(path)
+    rows = r["rows"]
+    target = r["target_r2"]
+    on_target = [x for x in rows if x["seed"] in r["target_seeds"]]
+    worst = min(x["softik"]["test_r2"] for x in on_target)
+    ok = "met" if worst >= target else "NOT met"
+    lines = [
+        "`softik collect grid --seed S`, then `softik train --json` with each recipe; test R² on "
+        "the paper split's test rows, and the training's wall time (`bench/recipe-r2`, softik "
+        f"{r['revision']}; load average before {r['load_before']}, after {r['load_after']}). "
+        f"Target: R² >= {target} on seeds 1-5 with the default recipe: {ok} "
+        f"(lowest {worst:.5f}). Seeds 6-8 were not used to choose the recipe's decay grid.",
+        "",
+        "| grid seed | softik recipe R² | its time, s | paper recipe R² | its time, s |",
+        "|---|---|---|---|---|",
+    ]
+    for x in rows:
+        lines.append(f"| {x['seed']} | {x['softik']['test_r2']:.5f} | {x['softik']['seconds']:.2f} | "
+                     f"{x['paper']['test_r2']:.5f} | {x['paper']['seconds']:.2f} |")
+    return lines
+
+
 def main():
     results = sys.argv[1]
     machine = load(os.path.join(results, "machine.json"))
@@ -428,6 +455,10 @@ def main():
         out.extend(peer_section(load(peers_path)))
     else:
         out.append("The peer comparison did not run (peers.json missing).")
+    out.append("")
+    out.append("## Training recipes")
+    out.append("")
+    out.extend(recipe_section(os.path.join(results, "recipe_r2.json")))
     out.append("")
     out.append("## Time to the first report")
     out.append("")
