@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/cli_common.h"
@@ -177,16 +178,33 @@ void RegisterDrive(CLI::App& app) {
       not_ok += r.status != PredictionStatus::kOk;
     }
     const PositionMetrics pm = ComputePositionMetrics(errors, rig->length_at_rest_mm());
+    // The simulated rig also knows the noise-free tip: its error is the model's own.
+    std::optional<PositionMetrics> truth;
+    if (RunHasTrueTip(run)) {
+      std::vector<double> true_errors;
+      for (const auto& r : run) true_errors.push_back(r.true_error_mm);
+      truth = ComputePositionMetrics(true_errors, rig->length_at_rest_mm());
+    }
     if (a->json) {
-      PrintJson({{"model", path}, {"kind", std::string(m.model->kind())}, {"n", pm.n},
+      nlohmann::ordered_json j = {{"model", path}, {"kind", std::string(m.model->kind())}, {"n", pm.n},
                  {"mean_mm", JsonDouble(pm.mean_mm)}, {"max_mm", JsonDouble(pm.max_mm)},
                  {"std_mm", JsonDouble(pm.std_mm)}, {"mean_pct_length", JsonDouble(pm.mean_pct_length)},
-                 {"not_ok", not_ok}});
+                 {"not_ok", not_ok}};
+      if (truth) {
+        j["true_mean_mm"] = JsonDouble(truth->mean_mm);
+        j["true_max_mm"] = JsonDouble(truth->max_mm);
+        j["true_std_mm"] = JsonDouble(truth->std_mm);
+      }
+      PrintJson(j);
     } else {
       std::cout << m.model->name() << " (" << path << "): " << pm.n << " waypoints, position error mean "
                 << Fixed(pm.mean_mm, 2) << " mm, max " << Fixed(pm.max_mm, 2) << " mm, std "
-                << Fixed(pm.std_mm, 2) << " mm (" << Fixed(pm.mean_pct_length, 2)
-                << " % of the length at rest); " << not_ok << " clamped or unreachable -> " << a->out << "\n";
+                << Fixed(pm.std_mm, 2) << " mm (" << Fixed(pm.mean_pct_length, 2) << " % of the length at rest)";
+      if (truth) {
+        std::cout << "; noise-free tip: mean " << Fixed(truth->mean_mm, 2) << " mm, max "
+                  << Fixed(truth->max_mm, 2) << " mm";
+      }
+      std::cout << "; " << not_ok << " clamped or unreachable -> " << a->out << "\n";
     }
   });
 }

@@ -246,15 +246,36 @@ std::vector<PredictionRow> ReadPredictions(const std::string& path) {
   return out;
 }
 
+bool RunHasTrueTip(const std::vector<RunRow>& rows) {
+  std::size_t with = 0;
+  for (const auto& r : rows) with += r.true_mm.has_value() ? 1 : 0;
+  if (with != 0 && with != rows.size()) {
+    throw RuntimeError("run: " + std::to_string(with) + " of " + std::to_string(rows.size()) +
+                       " rows carry the noise-free tip; all or none must");
+  }
+  return with != 0;
+}
+
 std::string FormatRun(const std::vector<RunRow>& rows, const std::vector<std::string>& comments) {
-  CsvWriter w({"x_mm", "y_mm", "z_mm", "p1_kpa", "p2_kpa", "p3_kpa", "mx_mm", "my_mm", "mz_mm",
-               "error_mm", "status"});
+  std::vector<std::string> columns = {"x_mm",  "y_mm",  "z_mm",     "p1_kpa", "p2_kpa", "p3_kpa",
+                                      "mx_mm", "my_mm", "mz_mm",    "error_mm", "status"};
+  const bool truth = RunHasTrueTip(rows);
+  if (truth) {
+    for (const char* c : {"true_x_mm", "true_y_mm", "true_z_mm", "true_error_mm"}) {
+      columns.emplace_back(c);
+    }
+  }
+  CsvWriter w(columns);
   AddComments(w, comments);
   for (const auto& r : rows) {
     AddVec3(w, r.target_mm);
     AddVec3(w, r.commanded_kpa);
     AddVec3(w, r.measured_mm);
     w.Add(r.error_mm).Add(ToString(r.status));
+    if (truth) {
+      AddVec3(w, *r.true_mm);
+      w.Add(r.true_error_mm);
+    }
     w.EndRow();
   }
   return w.str();
@@ -272,6 +293,14 @@ std::vector<RunRow> ReadRun(const std::string& path) {
   const auto m = RequireVec3(t, "mx_mm", "my_mm", "mz_mm");
   const int e = t.Require("error_mm");
   const int st = t.Require("status");
+  // The noise-free tip of a simulated rig's run: all four columns or none.
+  const int tx = t.Find("true_x_mm");
+  Vec3Columns tv = {{-1, -1, -1}};
+  int te = -1;
+  if (tx >= 0) {
+    tv = RequireVec3(t, "true_x_mm", "true_y_mm", "true_z_mm");
+    te = t.Require("true_error_mm");
+  }
   std::vector<RunRow> out;
   for (CsvReader::Row row; t.Next(&row);) {
     RunRow r;
@@ -280,6 +309,10 @@ std::vector<RunRow> ReadRun(const std::string& path) {
     r.measured_mm = ReadVec3(t, row, m);
     r.error_mm = t.Number(row, e);
     r.status = ReadStatus(t, row, st);
+    if (tx >= 0) {
+      r.true_mm = ReadVec3(t, row, tv);
+      r.true_error_mm = t.Number(row, te);
+    }
     out.push_back(r);
   }
   RequireRows(t);

@@ -95,14 +95,22 @@ void WritePredictions(const std::string& path, const std::vector<PredictionRow>&
                       const std::vector<std::string>& comments = {});
 std::vector<PredictionRow> ReadPredictions(const std::string& path);
 
-// Drive runs (softik drive).
+// Drive runs (softik drive). On a rig that knows its noise-free tip (the
+// simulated one, Rig::TrueTip) each row also holds it and its distance from
+// the target; the file then gains true_x_mm, true_y_mm, true_z_mm and
+// true_error_mm after DATA.md's columns.
 struct RunRow {
   Vec3 target_mm = Vec3::Zero();
   Vec3 commanded_kpa = Vec3::Zero();
   Vec3 measured_mm = Vec3::Zero();
   double error_mm = 0.0;
   PredictionStatus status = PredictionStatus::kOk;
+  std::optional<Vec3> true_mm;  // noise-free tip, mm
+  double true_error_mm = 0.0;   // |true_mm - target_mm|, when true_mm is set
 };
+// True when every row carries the noise-free tip (and there is a row);
+// throws a runtime Error if some rows do and others do not.
+bool RunHasTrueTip(const std::vector<RunRow>& rows);
 void WriteRun(const std::string& path, const std::vector<RunRow>& rows,
               const std::vector<std::string>& comments = {});
 std::string FormatRun(const std::vector<RunRow>& rows, const std::vector<std::string>& comments);

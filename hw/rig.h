@@ -9,6 +9,7 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <string>
 
 #include "core/types.h"
@@ -38,6 +39,12 @@ class Rig {
   // One measurement of the tip marker in DATA.md's frame, mm. Throws a
   // runtime Error if the marker cannot be measured.
   virtual Vec3 MeasureTip() = 0;
+  // The tip MeasureTip would return without measurement noise (camera
+  // noise, pressure ripple), in the rig's current state including its
+  // hysteresis, mm. Only a simulated rig knows it: std::nullopt (the
+  // default) on a physical rig. Does not disturb the rig's state or its
+  // random streams.
+  virtual std::optional<Vec3> TrueTip() const { return std::nullopt; }
   // Vents every chamber (0 kPa gauge, or the lower limit if that is above 0).
   virtual void Vent() = 0;
   // Does to the rig's state (hysteresis, noise streams, clock) exactly what

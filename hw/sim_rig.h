@@ -6,6 +6,7 @@
 //   SimRig rig(RigConfig{}, SimRigOptions{.seed = 7});
 //   rig.SetPressures(Vec3(200, 0, 0));      // hysteresis, then equilibrium
 //   Vec3 tip = rig.MeasureTip();            // ripple + camera noise, mm
+//   Vec3 truth = *rig.TrueTip();            // the same state, noise-free
 //   Vec3 oracle = rig.EquilibriumTip(Vec3(200, 0, 0));  // noise-free, no history
 //
 // Not thread-safe; make one SimRig (or RodModel) per thread.
@@ -13,6 +14,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "core/types.h"
@@ -56,6 +58,10 @@ class SimRig final : public Rig {
   // sample (one Newton step from the settled equilibrium, RodModel::MarkerNear),
   // plus camera noise, mm. Advances the clock by timing.measure_s.
   Vec3 MeasureTip() override;
+  // The settled equilibrium marker under the realised pressures (the
+  // hysteresis applied, no ripple, no camera noise), mm: what MeasureTip
+  // returns exactly when ideal.
+  std::optional<Vec3> TrueTip() const override { return settled_.marker_mm; }
   // Opens the exhausts: every chamber at the limits' safe pressure, the play
   // operators reset there.
   void Vent() override;

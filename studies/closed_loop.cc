@@ -256,6 +256,8 @@ ClosedLoopRun DriveClosedLoop(const InverseModel& model, Rig& rig,
     w.row.commanded_kpa = p;
     w.row.measured_mm = tip;
     w.row.error_mm = err;
+    w.row.true_mm = rig.TrueTip();
+    if (w.row.true_mm) w.row.true_error_mm = (*w.row.true_mm - targets_mm[i]).norm();
     w.seconds = SecondsSince(t0) + plan_seconds;
     run.waypoints.push_back(std::move(w));
     if (progress != nullptr) progress->Tick();
@@ -266,8 +268,17 @@ ClosedLoopRun DriveClosedLoop(const InverseModel& model, Rig& rig,
 }
 
 std::string FormatClosedLoopRun(const ClosedLoopRun& run, const std::vector<std::string>& comments) {
-  CsvWriter w({"x_mm", "y_mm", "z_mm", "p1_kpa", "p2_kpa", "p3_kpa", "mx_mm", "my_mm", "mz_mm",
-               "error_mm", "status", "iterations", "commands", "error_before_mm"});
+  std::vector<std::string> columns = {"x_mm",     "y_mm",       "z_mm",           "p1_kpa",
+                                      "p2_kpa",   "p3_kpa",     "mx_mm",          "my_mm",
+                                      "mz_mm",    "error_mm",   "status",         "iterations",
+                                      "commands", "error_before_mm"};
+  const bool truth = RunHasTrueTip(run.Rows());
+  if (truth) {
+    for (const char* c : {"true_x_mm", "true_y_mm", "true_z_mm", "true_error_mm"}) {
+      columns.emplace_back(c);
+    }
+  }
+  CsvWriter w(columns);
   for (const auto& c : comments) w.Comment(c);
   for (const auto& wp : run.waypoints) {
     const RunRow& r = wp.row;
@@ -276,6 +287,10 @@ std::string FormatClosedLoopRun(const ClosedLoopRun& run, const std::vector<std:
     w.Add(r.measured_mm[0]).Add(r.measured_mm[1]).Add(r.measured_mm[2]);
     w.Add(r.error_mm).Add(ToString(r.status));
     w.Add(wp.iterations).Add(wp.commands).Add(wp.error_before_mm);
+    if (truth) {
+      w.Add((*r.true_mm)[0]).Add((*r.true_mm)[1]).Add((*r.true_mm)[2]);
+      w.Add(r.true_error_mm);
+    }
     w.EndRow();
   }
   return w.str();

@@ -605,18 +605,30 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                   " validation rows, held out of every fit, and taking the lowest mean position error (" +
                   driven + "); the test rows and the figure-8 play no part in the choice.");
     }
+    const bool truth = !table1.empty() && std::all_of(table1.begin(), table1.end(), [](const Table1Row& r) {
+      return r.true_position.has_value();
+    });
     ReportTable t;
     t.header = {"model", "mean (mm)", "max (mm)", "std (mm)", "mean (% of length)", "MAPE (%)",
                 "max APE (%)", "R^2"};
+    if (truth) t.header.insert(t.header.begin() + 4, {"true mean (mm)", "true max (mm)"});
     for (const auto& r : table1) {
-      t.rows.push_back({r.model, Fixed(r.position.mean_mm, 2), Fixed(r.position.max_mm, 2),
-                        Fixed(r.position.std_mm, 2), Fixed(r.position.mean_pct_length, 2),
-                        Fixed(r.pressure.mape_pct, 2), Fixed(r.pressure.max_ape_pct, 2),
-                        Fixed(r.pressure.r2, 4)});
+      std::vector<std::string> cells = {r.model, Fixed(r.position.mean_mm, 2), Fixed(r.position.max_mm, 2),
+                                        Fixed(r.position.std_mm, 2), Fixed(r.position.mean_pct_length, 2),
+                                        Fixed(r.pressure.mape_pct, 2), Fixed(r.pressure.max_ape_pct, 2),
+                                        Fixed(r.pressure.r2, 4)};
+      if (truth) {
+        cells.insert(cells.begin() + 4, {Fixed(r.true_position->mean_mm, 2), Fixed(r.true_position->max_mm, 2)});
+      }
+      t.rows.push_back(std::move(cells));
     }
-    s.Paragraph("Table 1 (this study; `table1.csv`). Position error over the figure-8's waypoints; mean "
-                "as % of the length at rest, " + Fixed(length_mm, 1) + " mm. MAPE, max APE and R^2: "
-                "pressure prediction on the test rows of the paper's split (" +
+    s.Paragraph("Table 1 (this study; `table1.csv`). Position error over the figure-8's waypoints, as the "
+                "rig measured it; mean as % of the length at rest, " + Fixed(length_mm, 1) + " mm. " +
+                (truth ? "True mean and max: the distance of the noise-free tip (the simulated rig's state, "
+                         "hysteresis included, without pressure ripple or camera noise) from each waypoint; "
+                         "the measured error adds the measurement's noise to it. "
+                       : "") +
+                "MAPE, max APE and R^2: pressure prediction on the test rows of the paper's split (" +
                 std::to_string(data.test.size()) + " pairs; MAPE leaves out the pairs whose true pressure "
                 "is 0 kPa).");
     s.Table(t);
@@ -865,6 +877,11 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
                            {"mape_pct", Num(r.pressure.mape_pct)}, {"n_zero_excluded", r.pressure.n_zero_excluded},
                            {"max_ape_pct", Num(r.pressure.max_ape_pct)}, {"r2", Num(r.pressure.r2)},
                            {"rmse_kpa", Num(r.pressure.rmse_kpa)}, {"rmse_pct_span", Num(r.pressure.rmse_pct_span)}});
+    if (r.true_position) {
+      j["table1"].back()["true_mean_mm"] = Num(r.true_position->mean_mm);
+      j["table1"].back()["true_max_mm"] = Num(r.true_position->max_mm);
+      j["table1"].back()["true_std_mm"] = Num(r.true_position->std_mm);
+    }
   }
   j["paper"] = ojson::array();
   for (const auto& v : paper) {

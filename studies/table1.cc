@@ -1,5 +1,6 @@
 #include "studies/table1.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -18,16 +19,28 @@ Table1Row MakeTable1Row(const std::string& model, const std::vector<RunRow>& run
   row.model = model;
   row.position = ComputePositionMetrics(errors, length_at_rest_mm);
   row.pressure = pressure;
+  if (RunHasTrueTip(run)) {
+    std::vector<double> truth;
+    truth.reserve(run.size());
+    for (const RunRow& r : run) truth.push_back(r.true_error_mm);
+    row.true_position = ComputePositionMetrics(truth, length_at_rest_mm);
+  }
   return row;
 }
 
 std::string FormatTable1Csv(const std::vector<Table1Row>& rows) {
-  CsvWriter w({"model", "mean_mm", "max_mm", "std_mm", "mean_pct_length", "mape_pct",
-               "max_ape_pct", "r2"});
+  std::vector<std::string> columns = {"model",           "mean_mm",  "max_mm",      "std_mm",
+                                      "mean_pct_length", "mape_pct", "max_ape_pct", "r2"};
+  const bool truth = !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const Table1Row& r) {
+    return r.true_position.has_value();
+  });
+  if (truth) columns.insert(columns.end(), {"true_mean_mm", "true_max_mm", "true_std_mm"});
+  CsvWriter w(columns);
   for (const Table1Row& r : rows) {
     w.Add(r.model).Add(r.position.mean_mm).Add(r.position.max_mm).Add(r.position.std_mm);
     w.Add(r.position.mean_pct_length).Add(r.pressure.mape_pct).Add(r.pressure.max_ape_pct);
     w.Add(r.pressure.r2);
+    if (truth) w.Add(r.true_position->mean_mm).Add(r.true_position->max_mm).Add(r.true_position->std_mm);
     w.EndRow();
   }
   return w.str();

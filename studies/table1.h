@@ -8,6 +8,7 @@
 //   WriteFileAtomic("table1.csv", FormatTable1Csv(rows));
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,13 +21,17 @@ struct Table1Row {
   std::string model;  // "bp", "analytical", "inversion-bp", "inversion-analytical", ...
   PositionMetrics position;
   PressureMetrics pressure;
+  // The same metrics over the noise-free tips, when the rig knew them (the
+  // simulated rig: run files with true_x_mm ... true_error_mm).
+  std::optional<PositionMetrics> true_position;
 };
 
 Table1Row MakeTable1Row(const std::string& model, const std::vector<RunRow>& run,
                         double length_at_rest_mm, const PressureMetrics& pressure);
 
 // CLI.md's table1.csv: model,mean_mm,max_mm,std_mm,mean_pct_length,mape_pct,
-// max_ape_pct,r2 (shortest round-trip numbers; NaN written as "nan").
+// max_ape_pct,r2 (shortest round-trip numbers; NaN written as "nan"), then,
+// when every row has it, true_mean_mm,true_max_mm,true_std_mm.
 std::string FormatTable1Csv(const std::vector<Table1Row>& rows);
 
 // The paper's own Table 1 and Fig. 7 values, quoted for comparison (NaN

@@ -147,6 +147,20 @@ py::dict RunDict(const std::vector<RunRow>& run, const std::vector<std::string>&
   d["measured"] = FromVec3s(measured);
   d["error_mm"] = FromDoubles(error);
   d["status"] = StatusArray(status);
+  // The noise-free tip (the simulated rig knows it), else None.
+  if (RunHasTrueTip(run)) {
+    std::vector<Vec3> truth;
+    std::vector<double> true_error;
+    for (const auto& r : run) {
+      truth.push_back(*r.true_mm);
+      true_error.push_back(r.true_error_mm);
+    }
+    d["true_tips"] = FromVec3s(truth);
+    d["true_error_mm"] = FromDoubles(true_error);
+  } else {
+    d["true_tips"] = py::none();
+    d["true_error_mm"] = py::none();
+  }
   d["comments"] = comments;
   return d;
 }

@@ -221,6 +221,25 @@ TEST_F(BpWorkflow, TrainEvaluatePredictDriveKeepTheContract) {
                                std::pow(run.Num(i, "z_mm") - run.Num(i, "mz_mm"), 2));
     EXPECT_NEAR(run.Num(i, "error_mm"), d, 1e-9 * std::max(1.0, d)) << i;
   }
+  // The simulated rig adds its noise-free tip: true_error_mm is the
+  // target's distance from it, and the measurement lies within its noise.
+  for (std::size_t i = 0; i + 1 < run.rows.size(); ++i) {
+    double d = 0, noise = 0;
+    for (int k = 0; k < 3; ++k) {
+      const std::string axis(1, "xyz"[k]);
+      d += std::pow(run.Num(i, axis + "_mm") - run.Num(i, "true_" + axis + "_mm"), 2);
+      noise += std::pow(run.Num(i, "m" + axis + "_mm") - run.Num(i, "true_" + axis + "_mm"), 2);
+    }
+    EXPECT_NEAR(run.Num(i, "true_error_mm"), std::sqrt(d), 1e-9 * std::max(1.0, std::sqrt(d))) << i;
+    EXPECT_LT(std::sqrt(noise), 3.0) << i;
+  }
+  r = RunSoftik("drive --model bp.json --targets far.csv --out run2.csv --limits 0:150 --json", dir_.path());
+  EXPECT_RUN_OK(r);
+  const auto summary = ParseJson(r.out);
+  double true_mean = 0;
+  for (std::size_t i = 0; i < run.rows.size(); ++i) true_mean += run.Num(i, "true_error_mm") / run.rows.size();
+  EXPECT_NEAR(summary["true_mean_mm"].get<double>(), true_mean, 1e-6 * std::max(1.0, true_mean));
+  EXPECT_GE(summary["true_max_mm"].get<double>(), summary["true_mean_mm"].get<double>());
 }
 
 TEST(AcceptanceCommands, TrajectoryFigure8HasFortyOneWaypointsByDefault) {

@@ -76,8 +76,14 @@ def test_drive_equals_softik_drive(bp_file, tmp_path, cli):
     run = softik.drive(softik.load_model(bp_file), targets, rig=softik.SimRig(seed=4),
                        out=tmp_path / "py.csv")
     theirs = softik.read_run(tmp_path / "cli.csv")
-    for column in ("targets", "commanded", "measured", "error_mm"):
+    for column in ("targets", "commanded", "measured", "error_mm", "true_tips", "true_error_mm"):
         np.testing.assert_array_equal(getattr(run, column), getattr(theirs, column))
+    # The simulated rig's noise-free tip: within the camera noise of the
+    # measurement, and its distance from the target.
+    assert run.true_tips.shape == (21, 3)
+    assert np.max(np.linalg.norm(run.true_tips - run.measured, axis=1)) < 2.0
+    np.testing.assert_allclose(run.true_error_mm, np.linalg.norm(run.true_tips - run.targets, axis=1),
+                               rtol=1e-12, atol=1e-12)
     assert list(run.status) == list(theirs.status)
     assert np.all((run.commanded >= 0) & (run.commanded <= 200))
     m = run.metrics()

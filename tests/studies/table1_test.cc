@@ -1,10 +1,13 @@
 #include "studies/table1.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "hw/sim_rig.h"
 #include "models/analytical_model.h"
 #include "studies/drive.h"
 #include "studies/figure8.h"
@@ -77,6 +80,85 @@ TEST(Drive, CommentsCarryTheLengthAtRest) {
   const auto c = DriveComments(model, rig);
   EXPECT_DOUBLE_EQ(LengthAtRestFromComments(c), 210.0);
   EXPECT_TRUE(std::isnan(LengthAtRestFromComments({"length_at_rest_mm=abc"})));
+}
+
+TEST(Drive, OnTheSimulatedRigEachRowCarriesTheNoiseFreeTip) {
+  const AnalyticalInverseModel model(AnalyticalParameters{}, PressureLimits{});
+  SimRigOptions o;
+  o.seed = 5;
+  SimRig rig(RigConfig{}, o);
+  const std::vector<Vec3> targets = {Vec3(0, -20, 205), Vec3(15, 10, 206), Vec3(0, 0, 212)};
+  const std::vector<RunRow> run = Drive(model, rig, targets, DriveOptions{});
+  ASSERT_TRUE(RunHasTrueTip(run));
+  for (const RunRow& r : run) {
+    // The measurement is the true tip plus camera noise and ripple (about
+    // 0.3 mm per axis): never more than a few mm apart.
+    EXPECT_GT((*r.true_mm - r.measured_mm).norm(), 0.0);
+    EXPECT_LT((*r.true_mm - r.measured_mm).norm(), 3.0);
+    EXPECT_DOUBLE_EQ(r.true_error_mm, (*r.true_mm - r.target_mm).norm());
+  }
+  // The columns round-trip through the run file, after DATA.md's.
+  testing::ScratchDir dir;
+  WriteRun(dir / "r.csv", run, DriveComments(model, rig));
+  const std::string text = testing::ReadText(dir / "r.csv");
+  EXPECT_NE(text.find("error_mm,status,true_x_mm,true_y_mm,true_z_mm,true_error_mm\n"), std::string::npos);
+  const std::vector<RunRow> back = ReadRun(dir / "r.csv");
+  ASSERT_EQ(back.size(), run.size());
+  for (std::size_t k = 0; k < run.size(); ++k) {
+    EXPECT_EQ(*back[k].true_mm, *run[k].true_mm);
+    EXPECT_EQ(back[k].true_error_mm, run[k].true_error_mm);
+  }
+  // A rig that cannot know the noise-free tip writes DATA.md's columns only.
+  AnalyticalRig plain;
+  const std::vector<RunRow> measured_only = Drive(model, plain, targets, DriveOptions{});
+  EXPECT_FALSE(RunHasTrueTip(measured_only));
+  EXPECT_EQ(FormatRun(measured_only, {}).substr(0, 70),
+            "x_mm,y_mm,z_mm,p1_kpa,p2_kpa,p3_kpa,mx_mm,my_mm,mz_mm,error_mm,status\n");
+  EXPECT_FALSE(ReadRun(dir / "r.csv").empty());
+}
+
+TEST(Drive, ARunFileWithPartOfTheTrueTipIsAnInputError) {
+  testing::ScratchDir dir;
+  testing::WriteText(dir / "r.csv",
+                     "x_mm,y_mm,z_mm,p1_kpa,p2_kpa,p3_kpa,mx_mm,my_mm,mz_mm,error_mm,status,true_x_mm\n"
+                     "0,0,200,0,0,0,0,0,201,1,ok,0\n");
+  try {
+    ReadRun(dir / "r.csv");
+    FAIL() << "read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("true_y_mm"), std::string::npos) << e.what();
+  }
+  std::vector<RunRow> mixed(2);
+  mixed[0].true_mm = Vec3(0, 0, 200);
+  EXPECT_THROW(FormatRun(mixed, {}), Error);
+}
+
+TEST(Table1, TheNoiseFreeErrorBesideTheMeasuredOne) {
+  std::vector<RunRow> run(2);
+  run[0].error_mm = 1;
+  run[1].error_mm = 3;
+  run[0].true_mm = Vec3(0, 0, 1);
+  run[0].true_error_mm = 0.5;
+  run[1].true_mm = Vec3(0, 0, 2);
+  run[1].true_error_mm = 2.5;
+  PressureMetrics pm;
+  pm.mape_pct = 4.5;
+  pm.max_ape_pct = 9;
+  pm.r2 = 0.97;
+  const Table1Row row = MakeTable1Row("bp", run, 200, pm);
+  ASSERT_TRUE(row.true_position.has_value());
+  EXPECT_DOUBLE_EQ(row.true_position->mean_mm, 1.5);
+  EXPECT_DOUBLE_EQ(row.true_position->max_mm, 2.5);
+  EXPECT_EQ(FormatTable1Csv({row}),
+            "model,mean_mm,max_mm,std_mm,mean_pct_length,mape_pct,max_ape_pct,r2,true_mean_mm,"
+            "true_max_mm,true_std_mm\n"
+            "bp,2,3," + FormatDouble(std::sqrt(2.0)) + ",1,4.5,9,0.97,1.5,2.5," +
+                FormatDouble(std::sqrt(2.0)) + "\n");
+  // Without it in every row, the columns stay DATA.md's.
+  Table1Row plain = row;
+  plain.true_position.reset();
+  EXPECT_EQ(FormatTable1Csv({row, plain}).substr(0, 70),
+            "model,mean_mm,max_mm,std_mm,mean_pct_length,mape_pct,max_ape_pct,r2\n");
 }
 
 TEST(Table1, RowsFromRunErrors) {

@@ -123,13 +123,17 @@ class Targets:
 
 class Run:
     """A drive run (DATA.md): ``targets`` (N, 3) mm, ``commanded`` (N, 3) kPa,
-    ``measured`` (N, 3) mm, ``error_mm`` (N,), ``status`` (N,) and ``comments``."""
+    ``measured`` (N, 3) mm, ``error_mm`` (N,), ``status`` (N,) and ``comments``;
+    on the simulated rig also the noise-free tip ``true_tips`` (N, 3) mm and
+    its distance from the target ``true_error_mm`` (N,), else None."""
 
     def __init__(self, d):
         self.targets = d["targets"]
         self.commanded = d["commanded"]
         self.measured = d["measured"]
         self.error_mm = d["error_mm"]
+        self.true_tips = d.get("true_tips")
+        self.true_error_mm = d.get("true_error_mm")
         self.status = d["status"]
         self.comments = list(d["comments"])
         self.length_at_rest_mm = d.get("length_at_rest_mm")
@@ -142,12 +146,19 @@ class Run:
 
     def metrics(self):
         """Table 1's position error (CLI.md): mean, max and standard deviation
-        of error_mm, and the mean as % of the length at rest when known."""
+        of error_mm, and the mean as % of the length at rest when known; the
+        same of true_error_mm (true_mean_mm, ...) on the simulated rig."""
         e = self.error_mm
+        # The sample standard deviation, as softik drive and Table 1 report it.
+        ddof = 1 if len(e) > 1 else 0
         out = {"n": len(e), "mean_mm": float(e.mean()), "max_mm": float(e.max()),
-               "std_mm": float(e.std())}
+               "std_mm": float(e.std(ddof=ddof))}
         if self.length_at_rest_mm:
             out["mean_pct_length"] = 100.0 * out["mean_mm"] / self.length_at_rest_mm
+        if self.true_error_mm is not None:
+            t = self.true_error_mm
+            out.update({"true_mean_mm": float(t.mean()), "true_max_mm": float(t.max()),
+                        "true_std_mm": float(t.std(ddof=ddof))})
         return out
 
 
