@@ -24,7 +24,6 @@
 #include "core/progress.h"
 #include "hw/collect.h"
 #include "hw/rig_factory.h"
-#include "hw/sim_rig.h"
 #include "models/model_file.h"
 #include "solvers/global_init.h"
 #include "solvers/recipe.h"
@@ -35,6 +34,7 @@
 #include "studies/drive.h"
 #include "studies/figure8.h"
 #include "studies/plot.h"
+#include "studies/reach_oracle.h"
 #include "studies/report.h"
 #include "studies/sweep.h"
 
@@ -233,11 +233,9 @@ void RunStudy(const StudyArgs& a) {
   const auto bp = TrainBpInverse(data.fit, bo, limits, nullptr);
   Figure8Options fo;
   fo.waypoints = a.waypoints;
-  auto* sim = dynamic_cast<SimRig*>(rig.get());
-  if (sim == nullptr)
-    throw InputError("beyond study: needs the simulated rig (--rig sim) for the figure-8");
-  const Figure8 f8 = MakeFigure8(
-      fo, [sim](const Vec3& p) { return sim->EquilibriumTip(p); }, limits);
+  const ReachOracle oracle = MakeReachOracle(rig.get(), nullptr);
+  if (!oracle) throw InputError("beyond study: needs the simulated rig (--rig sim) for the figure-8");
+  const Figure8 f8 = MakeFigure8(fo, oracle.tip, limits);
   BeyondInputs in;
   in.models = {{"bp", bp.get()}};
   in.samples = &samples;

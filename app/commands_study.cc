@@ -17,7 +17,6 @@
 #include "core/progress.h"
 #include "hw/collect.h"
 #include "hw/rig_factory.h"
-#include "hw/sim_rig.h"
 #include "models/analytical_model.h"
 #include "models/model_file.h"
 #include "studies/bp_training.h"
@@ -26,6 +25,7 @@
 #include "studies/figure8.h"
 #include "studies/figures.h"
 #include "studies/plot.h"
+#include "studies/reach_oracle.h"
 #include "studies/report.h"
 #include "studies/study_paper.h"
 #include "studies/sweep.h"
@@ -78,17 +78,17 @@ void RegisterTrajectory(CLI::App& app) {
       const auto* an = dynamic_cast<const AnalyticalInverseModel*>(m.model.get());
       if (an == nullptr) throw InputError(a->calibration + ": --calibration needs an analytical model file");
       const AnalyticalParameters params = an->parameters();
-      f = MakeFigure8(a->figure8, [params](const Vec3& p) { return AnalyticalTipMm(params, p); }, ro.limits);
+      f = MakeFigure8(a->figure8, MakeReachOracle(nullptr, &params).tip, ro.limits);
       checked_on = "analytical model " + a->calibration;
     } else {
       std::unique_ptr<Rig> rig = MakeRig(ro);
-      auto* sim = dynamic_cast<SimRig*>(rig.get());
-      if (sim == nullptr) {
+      const ReachOracle oracle = MakeReachOracle(rig.get(), nullptr);
+      if (!oracle) {
         throw InputError("trajectory figure8: the reachability check needs the rig's model; for rig '" +
                          a->rig.rig + "' pass --calibration analytical.json");
       }
-      f = MakeFigure8(a->figure8, [sim](const Vec3& p) { return sim->EquilibriumTip(p); }, ro.limits);
-      checked_on = "simulated rig " + sim->Describe();
+      f = MakeFigure8(a->figure8, oracle.tip, ro.limits);
+      checked_on = "simulated rig " + rig->Describe();
     }
     std::vector<std::string> comments = f.comments;
     comments.push_back("checked on " + checked_on);

@@ -31,6 +31,7 @@
 #include "studies/figures.h"
 #include "studies/plot.h"
 #include "studies/provenance.h"
+#include "studies/reach_oracle.h"
 #include "studies/report.h"
 
 namespace softik {
@@ -397,18 +398,9 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   // 5. The figure-8, checked reachable on the rig's model: the simulated
   // rig's noise-free equilibrium, or the calibrated analytical forward model
   // for any other rig.
-  std::string oracle_name;
-  Figure8 figure8;
-  if (auto* sim = dynamic_cast<SimRig*>(rig.get()); sim != nullptr) {
-    oracle_name = "the simulated rig's noise-free, history-free equilibrium";
-    figure8 = MakeFigure8(options.figure8, [sim](const Vec3& p) { return sim->EquilibriumTip(p); },
-                          limits);
-  } else {
-    const AnalyticalParameters params = cal.parameters;
-    oracle_name = "the calibrated analytical forward model";
-    figure8 = MakeFigure8(options.figure8, [params](const Vec3& p) { return AnalyticalTipMm(params, p); },
-                          limits);
-  }
+  const ReachOracle oracle = MakeReachOracle(rig.get(), &cal.parameters);
+  const std::string& oracle_name = oracle.name;
+  const Figure8 figure8 = MakeFigure8(options.figure8, oracle.tip, limits);
   WriteTargets(staging / "data/figure8.csv", ToTargets(figure8), figure8.comments);
   stage("figure-8");
 
