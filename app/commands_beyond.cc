@@ -102,13 +102,10 @@ void RunDrive(const DriveArgs& a) {
   comments.push_back("closed loop: max_iterations=" + std::to_string(a.closed_loop.max_iterations) +
                      " tolerance_mm=" + FormatDouble(a.closed_loop.tolerance_mm));
   WriteFileAtomic(a.out, FormatClosedLoopRun(run, comments));
-  std::vector<double> before, after;
-  for (const auto& w : run.waypoints) {
-    before.push_back(w.error_before_mm);
-    after.push_back(w.row.error_mm);
-  }
+  std::vector<double> before;
+  for (const auto& w : run.waypoints) before.push_back(w.error_before_mm);
   const PositionMetrics pb = ComputePositionMetrics(before, rig->length_at_rest_mm());
-  const PositionMetrics pa = ComputePositionMetrics(after, rig->length_at_rest_mm());
+  const PositionMetrics pa = SummariseDrive(run.Rows(), rig->length_at_rest_mm()).measured;
   if (a.json) {
     PrintJson({{"model", a.model},
                {"n", pa.n},

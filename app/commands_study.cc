@@ -171,20 +171,11 @@ void RegisterDrive(CLI::App& app) {
     } else {
       WriteRun(a->out, run, comments);
     }
-    std::vector<double> errors;
-    int not_ok = 0;
-    for (const auto& r : run) {
-      errors.push_back(r.error_mm);
-      not_ok += r.status != PredictionStatus::kOk;
-    }
-    const PositionMetrics pm = ComputePositionMetrics(errors, rig->length_at_rest_mm());
     // The simulated rig also knows the noise-free tip: its error is the model's own.
-    std::optional<PositionMetrics> truth;
-    if (RunHasTrueTip(run)) {
-      std::vector<double> true_errors;
-      for (const auto& r : run) true_errors.push_back(r.true_error_mm);
-      truth = ComputePositionMetrics(true_errors, rig->length_at_rest_mm());
-    }
+    const DriveSummary summary = SummariseDrive(run, rig->length_at_rest_mm());
+    const PositionMetrics& pm = summary.measured;
+    const std::optional<PositionMetrics>& truth = summary.truth;
+    const int not_ok = summary.not_ok;
     if (a->json) {
       nlohmann::ordered_json j = {{"model", path}, {"kind", std::string(m.model->kind())}, {"n", pm.n},
                  {"mean_mm", JsonDouble(pm.mean_mm)}, {"max_mm", JsonDouble(pm.max_mm)},

@@ -68,6 +68,24 @@ std::vector<RunRow> DrivePlan(const std::vector<Vec3>& targets_mm,
   return rows;
 }
 
+DriveSummary SummariseDrive(const std::vector<RunRow>& run, double length_at_rest_mm) {
+  DriveSummary s;
+  std::vector<double> errors;
+  errors.reserve(run.size());
+  for (const RunRow& r : run) {
+    errors.push_back(r.error_mm);
+    s.not_ok += r.status != PredictionStatus::kOk;
+  }
+  s.measured = ComputePositionMetrics(errors, length_at_rest_mm);
+  if (RunHasTrueTip(run)) {
+    std::vector<double> truth;
+    truth.reserve(run.size());
+    for (const RunRow& r : run) truth.push_back(r.true_error_mm);
+    s.truth = ComputePositionMetrics(truth, length_at_rest_mm);
+  }
+  return s;
+}
+
 std::vector<std::string> DriveComments(const InverseModel& model, const Rig& rig) {
   return {
       "drive model=" + std::string(model.kind()) + " name=\"" + model.name() + "\"",

@@ -6,10 +6,12 @@
 //   WriteRun("run.csv", run, DriveComments(*model, *rig));
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/dataset.h"
+#include "core/metrics.h"
 #include "core/progress.h"
 #include "hw/rig.h"
 #include "models/inverse_model.h"
@@ -40,6 +42,16 @@ std::vector<RunRow> Drive(const InverseModel& model, Rig& rig, const std::vector
 std::vector<RunRow> DrivePlan(const std::vector<Vec3>& targets_mm,
                               const std::vector<Prediction>& plan, Rig& rig,
                               const DriveOptions& options, Progress* progress = nullptr);
+
+// A drive's position error: over the measured tips, over the noise-free tips
+// when the rig knew them (every row has one, RunHasTrueTip: the simulated
+// rig), and the waypoints whose command was clamped or unreachable.
+struct DriveSummary {
+  PositionMetrics measured;
+  std::optional<PositionMetrics> truth;
+  int not_ok = 0;
+};
+DriveSummary SummariseDrive(const std::vector<RunRow>& run, double length_at_rest_mm);
 
 // Provenance comment lines for a run file: model, rig, length at rest.
 std::vector<std::string> DriveComments(const InverseModel& model, const Rig& rig);

@@ -12,19 +12,12 @@ namespace softik {
 
 Table1Row MakeTable1Row(const std::string& model, const std::vector<RunRow>& run,
                         double length_at_rest_mm, const PressureMetrics& pressure) {
-  std::vector<double> errors;
-  errors.reserve(run.size());
-  for (const RunRow& r : run) errors.push_back(r.error_mm);
+  const DriveSummary drive = SummariseDrive(run, length_at_rest_mm);
   Table1Row row;
   row.model = model;
-  row.position = ComputePositionMetrics(errors, length_at_rest_mm);
+  row.position = drive.measured;
   row.pressure = pressure;
-  if (RunHasTrueTip(run)) {
-    std::vector<double> truth;
-    truth.reserve(run.size());
-    for (const RunRow& r : run) truth.push_back(r.true_error_mm);
-    row.true_position = ComputePositionMetrics(truth, length_at_rest_mm);
-  }
+  row.true_position = drive.truth;
   return row;
 }
 
