@@ -267,42 +267,43 @@ void RunStudy(const StudyArgs& a) {
   }
 }
 
-}  // namespace
-
-void RegisterBeyondCommands(CLI::App& app) {
-  // collect excitation: under `collect` when it exists.
+// `softik collect excitation`: under `collect` when it exists.
+void RegisterCollectExcitation(CLI::App& app) {
   CLI::App* collect = nullptr;
   try {
     collect = app.get_subcommand("collect");
   } catch (const CLI::OptionNotFound&) {
     collect = app.add_subcommand("collect", "collect samples from a rig (CLI.md)");
   }
-  {
-    struct Args {
-      std::string out;
-      RigArgs rig;
-      std::uint64_t seed = 1;
-      int steps = 400;
-      double margin = 5.0;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = collect->add_subcommand(
-        "excitation", "hysteresis excitation: a seeded random walk of commands in both directions");
-    cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
-    cmd->add_option("--steps", a->steps, "commands")->capture_default_str();
-    cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")
-        ->capture_default_str();
-    AddRigArgs(cmd, &a->rig, false);
-    AddSeedOption(cmd, &a->seed);
-    cmd->callback([a] {
-      CheckOutputFile("--out", a->out, {{"--rig-config", a->rig.rig_config}});
-      std::unique_ptr<Rig> rig = Make(a->rig, a->seed);
-      const SampleFile f = CollectExcitation(*rig, a->steps, a->seed, a->margin);
-      WriteSamples(a->out, f);
-      std::cout << "wrote " << f.rows.size() << " samples to " << a->out << "\n";
-    });
-  }
+  struct Args {
+    std::string out;
+    RigArgs rig;
+    std::uint64_t seed = 1;
+    int steps = 400;
+    double margin = 5.0;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = collect->add_subcommand(
+      "excitation", "hysteresis excitation: a seeded random walk of commands in both directions");
+  cmd->add_option("--out", a->out, "samples file to write (CSV, DATA.md)")->required();
+  cmd->add_option("--steps", a->steps, "commands")->capture_default_str();
+  cmd->add_option("--margin", a->margin, "keep this % of the span from either limit")
+      ->capture_default_str();
+  AddRigArgs(cmd, &a->rig, false);
+  AddSeedOption(cmd, &a->seed);
+  cmd->callback([a] {
+    CheckOutputFile("--out", a->out, {{"--rig-config", a->rig.rig_config}});
+    std::unique_ptr<Rig> rig = Make(a->rig, a->seed);
+    const SampleFile f = CollectExcitation(*rig, a->steps, a->seed, a->margin);
+    WriteSamples(a->out, f);
+    std::cout << "wrote " << f.rows.size() << " samples to " << a->out << "\n";
+  });
+}
 
+}  // namespace
+
+void RegisterBeyondCommands(CLI::App& app) {
+  RegisterCollectExcitation(app);
   CLI::App* beyond = app.add_subcommand(
       "beyond", "beyond the paper: closed loop, hysteresis, ensembles, global init");
   beyond->require_subcommand(1);
