@@ -38,6 +38,8 @@ function(softik_library name)
   softik_target_defaults(softik_${name})
   install(TARGETS softik_${name} EXPORT softikTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  # The folder's top-level headers only: a subfolder internal/ holds headers
+  # private to the library (e.g. studies/internal/), never installed.
   file(GLOB headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
   install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/softik/${name})
 endfunction()
