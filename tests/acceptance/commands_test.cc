@@ -271,8 +271,11 @@ TEST(AcceptanceCommands, StudyTable1HasTheContractsColumns) {
   }
   EXPECT_TRUE(std::filesystem::is_directory(dir.path() / "st" / "figures"));
   const Csv t = ReadCsv(dir / "st/table1.csv");
+  // CLI.md's columns, then (the simulated rig knows its noise-free tip) the
+  // true error's.
   EXPECT_EQ(t.header, (std::vector<std::string>{"model", "mean_mm", "max_mm", "std_mm", "mean_pct_length",
-                                                "mape_pct", "max_ape_pct", "r2"}));
+                                                "mape_pct", "max_ape_pct", "r2", "true_mean_mm", "true_max_mm",
+                                                "true_std_mm"}));
   std::set<std::string> models;
   for (std::size_t i = 0; i < t.rows.size(); ++i) models.insert(t.Text(i, "model"));
   for (const char* m : {"bp", "analytical", "inversion-bp", "inversion-analytical"}) {
@@ -285,13 +288,17 @@ TEST(AcceptanceCommands, StudyTable1HasTheContractsColumns) {
     const std::string run_path = dir / ("st/runs/" + model + ".csv");
     if (!std::filesystem::exists(run_path)) continue;
     const Csv run = ReadCsv(run_path);
-    double sum = 0, mx = 0;
+    double sum = 0, mx = 0, true_sum = 0, true_mx = 0;
     for (std::size_t k = 0; k < run.rows.size(); ++k) {
       sum += run.Num(k, "error_mm");
       mx = std::max(mx, run.Num(k, "error_mm"));
+      true_sum += run.Num(k, "true_error_mm");
+      true_mx = std::max(true_mx, run.Num(k, "true_error_mm"));
     }
     ASSERT_FALSE(run.rows.empty()) << model;
     const double mean = sum / run.rows.size();
+    EXPECT_NEAR(t.Num(i, "true_mean_mm"), true_sum / run.rows.size(), 1e-9 * std::max(1.0, mean)) << model;
+    EXPECT_NEAR(t.Num(i, "true_max_mm"), true_mx, 1e-9 * std::max(1.0, mx)) << model;
     EXPECT_NEAR(t.Num(i, "mean_mm"), mean, 1e-9 * std::max(1.0, mean)) << model;
     EXPECT_NEAR(t.Num(i, "max_mm"), mx, 1e-9 * std::max(1.0, mx)) << model;
     // mean as % of the length at rest, recorded in the run file's provenance.
