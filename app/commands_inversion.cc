@@ -1,18 +1,23 @@
 // `softik train --model inversion`: the NLopt forward-model inversion baseline.
 // --forward bp trains a BP network pressures -> tip on the split's training
 // rows (solvers/train_bp.h); --forward analytical takes the calibrated
-// analytical model (--calibration, from `softik calibrate`). Either is wrapped
-// in an InversionModel and written as kind "inversion".
+// analytical model (--calibration, from `softik calibrate`); --forward spline
+// fits a smoothing tensor-product spline to the training rows
+// (solvers/spline_fit.h). Each is wrapped in an InversionModel and written as
+// kind "inversion".
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
 #include "app/cli_common.h"
 #include "app/train_command.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/file_util.h"
@@ -20,6 +25,7 @@
 #include "models/bp_model.h"
 #include "models/inversion_model.h"
 #include "models/model_file.h"
+#include "solvers/spline_fit.h"
 #include "solvers/train_bp.h"
 
 namespace softik::app {
@@ -35,20 +41,32 @@ double ForwardRmsMm(const ForwardModel& forward, const Pairs& pairs) {
   return std::sqrt(ss / pairs.size());
 }
 
+// The sample rows whose commanded pressures are those of `pairs` (the rows
+// averaged into them).
+std::vector<SampleRow> RowsOf(const SampleFile& samples, const Pairs& pairs) {
+  std::set<std::array<double, 3>> keep;
+  for (const Vec3& p : pairs.pressures_kpa) keep.insert({p[0], p[1], p[2]});
+  std::vector<SampleRow> out;
+  for (const SampleRow& r : samples.rows) {
+    if (keep.count({r.pressures_kpa[0], r.pressures_kpa[1], r.pressures_kpa[2]}) != 0) out.push_back(r);
+  }
+  return out;
+}
+
 }  // namespace
 
 TrainOutcome TrainInversion(const TrainArgs& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const PressureLimits limits = ParseLimits(args.limits);
   const SplitKind split_kind = ParseSplit(args.split);
-  if (args.forward != "bp" && args.forward != "analytical") {
+  if (args.forward != "bp" && args.forward != "analytical" && args.forward != "spline") {
     throw InputError("--forward: unknown forward model '" + args.forward +
-                     "' (expected bp|analytical)");
+                     "' (expected bp|analytical|spline)");
   }
   if (args.forward == "analytical" && args.calibration_path.empty()) {
     throw InputError("--forward analytical needs --calibration analytical.json (softik calibrate)");
   }
-  if (args.forward == "bp" && !args.calibration_path.empty()) {
+  if (args.forward != "analytical" && !args.calibration_path.empty()) {
     throw InputError("--calibration is only for --forward analytical");
   }
   // Validate the trainer and inversion options up front even for the
@@ -61,7 +79,8 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     inversion_options.early_exit_mm = std::min(inversion_options.early_exit_mm, *args.tolerance_mm);
   }
   if (std::string why; !inversion_options.IsValid(&why)) throw InputError("--tolerance-mm: " + why);
-  const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
+  const SampleFile samples = ReadSamples(args.data_path);
+  const Pairs pairs = AverageRepetitions(samples);
   const Split split = MakeSplit(pairs, split_kind);
   const Pairs train = Subset(pairs, split.train);
   const Pairs test = Subset(pairs, split.test);
@@ -90,6 +109,28 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     opts = TrainingOptionsJson(training, &choice);
     j["recipe"] = std::string(ToString(training.recipe));
     text << "forward BP network (pressures -> tip): " << s.BriefReport() << "\n";
+  } else if (args.forward == "spline") {
+    SplineFitOptions so;
+    so.threads = args.threads;
+    SplineFitReport report;
+    const std::vector<SampleRow> rows = RowsOf(samples, train);
+    forward = WithProgress("fit", [&]() -> std::unique_ptr<ForwardModel> {
+      return FitSplineForward(rows, limits, so, &report);
+    });
+    j["iterations"] = 0;
+    j["train_loss"] = JsonDouble(report.fit_rms_mm * report.fit_rms_mm);
+    j["train_loss_units"] = "mm^2, mean squared tip error of the spline over the averaged training pairs";
+    j["termination"] = "penalised least squares, smoothing by cross-validation over " + report.cross_validation;
+    j["spline_intervals"] = report.box.intervals;
+    j["spline_smoothing"] = report.smoothing;
+    j["spline_cv_rms_mm"] = JsonDouble(*std::min_element(report.cv_rms_mm.begin(), report.cv_rms_mm.end()));
+    opts["spline_intervals"] = report.box.intervals;
+    opts["spline_smoothing"] = report.smoothing;
+    opts["spline_cross_validation"] = report.cross_validation;
+    text << "forward spline (pressures -> tip): " << report.box.intervals << " knot spans per chamber, "
+         << report.box.coefficients() << " coefficients per axis, smoothing " << FormatDouble(report.smoothing)
+         << " chosen by cross-validation over " << report.cross_validation << " (RMS "
+         << *std::min_element(report.cv_rms_mm.begin(), report.cv_rms_mm.end()) << " mm)\n";
   } else {
     const LoadedModel cal = LoadModel(args.calibration_path);
     const auto* analytical = dynamic_cast<const AnalyticalInverseModel*>(cal.model.get());

@@ -373,7 +373,7 @@ void RegisterModelCommands(CLI::App& app) {
                     "softik: share of the training rows held out as validation rows (0.2)");
     cmd->add_option("--members", args->members, "ensemble: networks")->capture_default_str();
     cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
-    cmd->add_option("--forward", args->forward, "inversion: forward model bp|analytical")
+    cmd->add_option("--forward", args->forward, "inversion: forward model bp|analytical|spline")
         ->capture_default_str();
     cmd->add_option("--calibration", args->calibration_path,
                     "inversion: analytical.json from softik calibrate");

@@ -47,7 +47,7 @@ struct TrainArgs {
   std::string limits = "0:200";        // --limits MIN:MAX kPa
   int threads = 0;                     // --threads (restarts in parallel; never changes a result)
   bool json = false;                   // --json
-  std::string forward = "bp";          // --forward bp|analytical (inversion)
+  std::string forward = "bp";          // --forward bp|analytical|spline (inversion)
   std::string calibration_path;        // --calibration analytical.json (inversion)
   std::optional<double> tolerance_mm;  // --tolerance-mm (inversion): reachable within this
   // Not an option: when set, the training stops once *stop is true (the

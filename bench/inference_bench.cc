@@ -2,7 +2,8 @@
 // per-query time is the counter "s_per_query"). BP and analytical answer the
 // grid's measured tips in turn; the inversion model (NLopt over the analytical
 // or a BP forward model) answers tips along a smooth closed pressure path,
-// warm-started from the previous answer (PredictPath) or cold (multi-start).
+// warm-started from the previous answer (PredictPath) or cold (multi-start);
+// so does the inversion of the spline fitted to the training rows.
 //
 //   SOFTIK_BENCH_SAMPLES=samples.csv inference_bench --benchmark_repetitions=5
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "models/analytical_model.h"
 #include "models/bp_model.h"
 #include "models/inversion_model.h"
+#include "solvers/spline_fit.h"
 #include "solvers/train_bp.h"
 #include "solvers/trainer.h"
 
@@ -44,9 +46,11 @@ struct Models {
   std::unique_ptr<InverseModel> analytical;
   std::unique_ptr<InversionModel> inversion_analytical;
   std::unique_ptr<InversionModel> inversion_bp;
+  std::unique_ptr<InversionModel> inversion_spline;
   std::vector<Vec3> grid_tips;       // the data's measured tips, 1000 in turn
   std::vector<Vec3> path_analytical;  // 1000 tips on the analytical forward model's path
   std::vector<Vec3> path_bp;          // 1000 tips on the BP forward model's path
+  std::vector<Vec3> path_spline;      // 1000 tips on the spline's path
 };
 
 const Models& GetModels() {
@@ -61,9 +65,17 @@ const Models& GetModels() {
         std::make_unique<AnalyticalForwardModel>(params), InversionOptions{}, d.limits);
     m.inversion_bp = std::make_unique<InversionModel>(TrainBpForward(d.train, options, nullptr),
                                                       InversionOptions{}, d.limits);
+    std::vector<SampleRow> rows(d.train.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      rows[i].pressures_kpa = d.train.pressures_kpa[i];
+      rows[i].tip_mm = d.train.tips_mm[i];
+    }
+    m.inversion_spline = std::make_unique<InversionModel>(FitSplineForward(rows, d.limits, SplineFitOptions{}),
+                                                          InversionOptions{}, d.limits);
     m.grid_tips = Cycle(d.pairs.tips_mm, kBatch);
     m.path_analytical = PressurePath(m.inversion_analytical->forward(), kBatch);
     m.path_bp = PressurePath(m.inversion_bp->forward(), kBatch);
+    m.path_spline = PressurePath(m.inversion_spline->forward(), kBatch);
     return m;
   }();
   return models;
@@ -157,6 +169,19 @@ void BM_InversionBpColdBatch1000(benchmark::State& s) {
   QueryBatch(s, *GetModels().inversion_bp, GetModels().path_bp);
 }
 
+void BM_InversionSplineWarmQuery(benchmark::State& s) {
+  QueryWarmOne(s, *GetModels().inversion_spline, GetModels().path_spline);
+}
+void BM_InversionSplineWarmPath1000(benchmark::State& s) {
+  QueryPath(s, *GetModels().inversion_spline, GetModels().path_spline);
+}
+void BM_InversionSplineColdQuery(benchmark::State& s) {
+  QueryOne(s, *GetModels().inversion_spline, GetModels().path_spline);
+}
+void BM_InversionSplineColdBatch1000(benchmark::State& s) {
+  QueryBatch(s, *GetModels().inversion_spline, GetModels().path_spline);
+}
+
 BENCHMARK(BM_BpQuery);
 BENCHMARK(BM_BpBatch1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AnalyticalQuery);
@@ -169,6 +194,10 @@ BENCHMARK(BM_InversionBpWarmQuery)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_InversionBpWarmPath1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_InversionBpColdQuery)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_InversionBpColdBatch1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InversionSplineWarmQuery)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InversionSplineWarmPath1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InversionSplineColdQuery)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InversionSplineColdBatch1000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace softik::bench

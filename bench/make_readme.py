@@ -18,6 +18,8 @@ import sys
 TARGET_BP_NS = 100.0
 TARGET_ANALYTICAL_NS = 200.0
 TARGET_WARM_INVERSION_US = 50.0
+# "The best model by default", item 5: the spline inversion's warm query.
+TARGET_SPLINE_WARM_US = 50.0
 TARGET_LM_GOAL_MS = 20.0
 TARGET_SWEEP_SPEEDUP = 1.8
 TARGET_PEER_RATIO = 10.0
@@ -103,10 +105,10 @@ def benchmark_rows(inference, train, sweep, lm_solver):
         TARGET_ANALYTICAL_NS)
     add("analytical, batch of 1000, per query", per_query(inference, "BM_AnalyticalBatch1000"),
         "ns", TARGET_ANALYTICAL_NS)
-    for fwd, key in (("analytical", "Analytical"), ("BP", "Bp")):
+    for fwd, key in (("analytical", "Analytical"), ("BP", "Bp"), ("spline", "Spline")):
         add(f"inversion of {fwd} forward, warm, one query",
             [x / us for x in inference.seconds(f"BM_Inversion{key}WarmQuery")], "us",
-            TARGET_WARM_INVERSION_US)
+            TARGET_SPLINE_WARM_US if key == "Spline" else TARGET_WARM_INVERSION_US)
         add(f"inversion of {fwd} forward, warm path of 1000, per query",
             [x * ns / us for x in per_query(inference, f"BM_Inversion{key}WarmPath1000")], "us",
             TARGET_WARM_INVERSION_US)
@@ -407,6 +409,38 @@ def recipe_section(path):
     return lines
 
 
+def spline_section(path):
+    """bench/spline-vs-bp's figures: the spline inversion's and the BP
+    network's drive error on the noise-free simulated rig, build seeds 1-5."""
+    if not os.path.exists(path):
+        return ["`bench/spline-vs-bp` has not run (spline_vs_bp.json missing)."]
+    r = load(path)
+    rows = r["rows"]
+    ratios = [x["spline"]["mean_mm"] / x["bp"]["mean_mm"] for x in rows]
+    worst = max(ratios)
+    ok = "met" if worst <= r["target_ratio"] else "NOT met"
+    lines = [
+        "`softik collect grid --rig sim --ideal` (no hysteresis, ripple or camera noise, so the error "
+        "is the model's own) for each build seed (the fabrication asymmetry), both models trained on "
+        "every pair, and `softik drive` to the tips of the 5³ grid between the training levels "
+        f"(`bench/spline-vs-bp`, softik {r['revision']}; load average before {r['load_before']}, "
+        f"after {r['load_after']}). BP is softik's recipe; the spline is "
+        "`--model inversion --forward spline`. "
+        f"Target: the spline's mean error at most {r['target_ratio']}x the BP network's: {ok} "
+        f"(highest ratio {worst:.2f}).",
+        "",
+        "| build seed | BP mean, mm | BP max, mm | spline mean, mm | spline max, mm | ratio | "
+        "BP training, s | spline fit, s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for x, ratio in zip(rows, ratios):
+        b, sp = x["bp"], x["spline"]
+        lines.append(f"| {x['seed']} | {b['mean_mm']:.3f} | {b['max_mm']:.3f} | {sp['mean_mm']:.3f} | "
+                     f"{sp['max_mm']:.3f} | {ratio:.2f} | {b['train_seconds']:.2f} | "
+                     f"{sp['train_seconds']:.2f} |")
+    return lines
+
+
 def main():
     results = sys.argv[1]
     machine = load(os.path.join(results, "machine.json"))
@@ -459,6 +493,10 @@ def main():
     out.append("## Training recipes")
     out.append("")
     out.extend(recipe_section(os.path.join(results, "recipe_r2.json")))
+    out.append("")
+    out.append("## The spline inversion")
+    out.append("")
+    out.extend(spline_section(os.path.join(results, "spline_vs_bp.json")))
     out.append("")
     out.append("## Time to the first report")
     out.append("")

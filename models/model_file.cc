@@ -16,6 +16,7 @@
 #include "models/ensemble_model.h"
 #include "models/hysteresis_model.h"
 #include "models/inversion_model.h"
+#include "models/spline_model.h"
 
 namespace softik {
 namespace {
@@ -64,6 +65,10 @@ const std::map<std::string, ForwardLoader>& ForwardLoaders() {
       {"bp",
        [](const nlohmann::json& body, const std::string& path) -> std::unique_ptr<ForwardModel> {
          return BpForwardModel::FromBody(body, path);
+       }},
+      {"spline",
+       [](const nlohmann::json& body, const std::string& path) -> std::unique_ptr<ForwardModel> {
+         return SplineForwardModel::FromBody(body, path);
        }},
   };
   return loaders;

@@ -233,11 +233,16 @@ TEST_F(BpWorkflow, TrainEvaluatePredictDriveKeepTheContract) {
     EXPECT_NEAR(run.Num(i, "true_error_mm"), std::sqrt(d), 1e-9 * std::max(1.0, std::sqrt(d))) << i;
     EXPECT_LT(std::sqrt(noise), 3.0) << i;
   }
-  r = RunSoftik("drive --model bp.json --targets far.csv --out run2.csv --limits 0:150 --json", dir_.path());
+  // --json: the noise-free tip's summary beside the measured one (all but
+  // the 1e300 target, whose distance is not finite).
+  std::string near = FarTargetsCsv();
+  near.erase(near.find("1e300,"));
+  WriteText(dir_ / "near.csv", near);
+  r = RunSoftik("drive --model bp.json --targets near.csv --out run2.csv --limits 0:150 --json", dir_.path());
   EXPECT_RUN_OK(r);
   const auto summary = ParseJson(r.out);
   double true_mean = 0;
-  for (std::size_t i = 0; i < run.rows.size(); ++i) true_mean += run.Num(i, "true_error_mm") / run.rows.size();
+  for (std::size_t i = 0; i + 1 < run.rows.size(); ++i) true_mean += run.Num(i, "true_error_mm") / (run.rows.size() - 1);
   EXPECT_NEAR(summary["true_mean_mm"].get<double>(), true_mean, 1e-6 * std::max(1.0, true_mean));
   EXPECT_GE(summary["true_max_mm"].get<double>(), summary["true_mean_mm"].get<double>());
 }
@@ -309,6 +314,43 @@ TEST(AcceptanceCommands, StudyTable1HasTheContractsColumns) {
       EXPECT_NEAR(t.Num(i, "mean_pct_length"), mean / l * 100.0, 1e-9 * std::max(1.0, mean)) << model;
     }
   }
+}
+
+// train --model inversion --forward spline: a spline fitted to the
+// training rows, smoothing cross-validated over the repetitions, inverted
+// within the limits; its model file predicts as the CLI's predict.
+TEST(AcceptanceCommands, TrainInversionWithTheSplineForwardModel) {
+  ScratchDir dir;
+  auto r = RunSoftik("collect grid --out g.csv --repeats 2 --seed 3", dir.path());
+  EXPECT_RUN_OK(r);
+  r = RunSoftik("train --data g.csv --model inversion --forward spline --out s.json --json", dir.path());
+  EXPECT_RUN_OK(r);
+  const auto j = ParseJson(r.out);
+  EXPECT_EQ(j["kind"], "inversion");
+  EXPECT_EQ(j["forward"], "spline");
+  EXPECT_EQ(j["spline_intervals"], 5);  // six levels: knots at the grid's levels
+  EXPECT_NE(j["termination"].get<std::string>().find("repetitions (2 folds)"), std::string::npos) << r.out;
+  // On the training rows the spline is within the rig's noise of the
+  // measured tips; on the test rows (chamber 1 at levels it never saw)
+  // within a few millimetres.
+  EXPECT_LT(j["forward_rms_train_mm"].get<double>(), 1.0);
+  EXPECT_LT(j["forward_rms_test_mm"].get<double>(), 4.0);
+  const auto model = ParseJson(ReadText(dir / "s.json"));
+  EXPECT_EQ(model["model"]["forward_kind"], "spline");
+  EXPECT_EQ(model["model"]["forward"]["coefficients"][0].size(), 512u);
+
+  WriteText(dir / "far.csv", FarTargetsCsv());
+  r = RunSoftik("predict --model s.json --targets far.csv --out p.csv", dir.path());
+  EXPECT_RUN_OK(r);
+  const Csv p = ReadCsv(dir / "p.csv");
+  ExpectPressuresWithin(p, 0, 200, "predict");
+  EXPECT_EQ(p.Text(p.rows.size() - 1, "status"), "unreachable");  // 1e300 away
+
+  r = RunSoftik("train --data g.csv --model inversion --forward spline --calibration a.json --out x.json",
+                dir.path());
+  ExpectError(r, 2, "--calibration is only for --forward analytical");
+  r = RunSoftik("train --data g.csv --model inversion --forward splines --out x.json", dir.path());
+  ExpectError(r, 2, "bp|analytical|spline");
 }
 
 // Progress goes to stderr on a terminal only: quiet in every other test
