@@ -325,7 +325,8 @@ LoadedModel LoadModel(const std::string& path) {
   const std::string text = ReadFileOrThrow(path);
   const nlohmann::json j = ParseModelJson(path, text);
   const ModelRootScope root(j);
-  if (!j.is_object() || j.value("format", std::string()) != "softik-model") {
+  const auto format = j.is_object() ? j.find("format") : j.end();
+  if (!j.is_object() || format == j.end() || !format->is_string() || *format != "softik-model") {
     throw FileError(path, 0, 0, "not a softik model file (no \"format\": \"softik-model\")");
   }
   const auto& version = JsonMember(j, "format_version", path);
@@ -351,15 +352,24 @@ LoadedModel LoadModel(const std::string& path) {
 
   LoadedModel out;
   try {
-  if (j.contains("provenance") && j["provenance"].is_object()) {
-    const auto& p = j["provenance"];
-    out.provenance.data_path = p.value("data_path", std::string());
-    out.provenance.data_sha256 = p.value("data_sha256", std::string());
-    if (p.contains("options")) out.provenance.options_json = p["options"].dump();
-    out.provenance.seed = p.value("seed", std::uint64_t{0});
-    out.provenance.softik_version = p.value("softik_version", std::string());
-    out.provenance.git_revision = p.value("git_revision", std::string());
-  }
+    if (j.contains("provenance") && j["provenance"].is_object()) {
+      const auto& p = j["provenance"];
+      // Optional members; present ones must have their type.
+      const auto text = [&](const char* key) -> std::string {
+        if (!p.contains(key)) return "";
+        if (!p[key].is_string()) throw ModelFileError(path, p, key, "must be a string");
+        return p[key].get<std::string>();
+      };
+      out.provenance.data_path = text("data_path");
+      out.provenance.data_sha256 = text("data_sha256");
+      if (p.contains("options")) out.provenance.options_json = p["options"].dump();
+      if (p.contains("seed")) {
+        if (!p["seed"].is_number_unsigned()) throw ModelFileError(path, p, "seed", "must be an integer >= 0");
+        out.provenance.seed = p["seed"].get<std::uint64_t>();
+      }
+      out.provenance.softik_version = text("softik_version");
+      out.provenance.git_revision = text("git_revision");
+    }
     out.model = it->second(JsonMember(j, "model", path), limits, path);
   } catch (const nlohmann::json::exception& e) {
     throw FileError(path, 0, 0, std::string("model file: malformed body: ") + e.what());

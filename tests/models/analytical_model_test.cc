@@ -379,6 +379,43 @@ TEST(AnalyticalModelFile, SavesAndLoads) {
   }
 }
 
+// Envelope members of the wrong type (found by fuzz_model_file: "format" an
+// object made nlohmann throw a type_error past LoadModel) are input errors
+// naming the file, and the member where it has a JSON pointer.
+TEST(AnalyticalModelFile, EnvelopeMembersOfTheWrongTypeAreInputErrors) {
+  testing::ScratchDir dir;
+  SaveModel(dir / "a.json", AnalyticalInverseModel(Params(0.0), PressureLimits{}), Provenance{});
+  const nlohmann::json good = nlohmann::json::parse(testing::ReadText(dir / "a.json"));
+  const auto refused = [&](nlohmann::json j, const std::string& needle) {
+    testing::WriteText(dir / "bad.json", j.dump());
+    try {
+      LoadModel(dir / "bad.json");
+      ADD_FAILURE() << "loaded: " << j.dump();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.exit_status(), 2) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  nlohmann::json j = good;
+  j["format"] = {{"min_kpa", 0.0}};
+  refused(j, "not a softik model file");
+  j = good;
+  j["format"] = 7;
+  refused(j, "not a softik model file");
+  for (const char* key : {"data_path", "data_sha256", "softik_version", "git_revision"}) {
+    j = good;
+    j["provenance"][key] = {{"x", 1}};
+    refused(j, std::string("/provenance/") + key);
+  }
+  j = good;
+  j["provenance"]["seed"] = "seven";
+  refused(j, "/provenance/seed");
+  j = good;
+  j["provenance"]["seed"] = -1;
+  refused(j, "/provenance/seed");
+}
+
 // A body turned about its axis: the tips turn with it, the inverse undoes
 // the turn, the Jacobian turns too, and the model file keeps the angle.
 TEST(AnalyticalRotation, TurnsTheTipsAndTheirInverse) {
