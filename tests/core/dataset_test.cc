@@ -174,7 +174,11 @@ TEST(Targets, PredictionsAndRunsRoundTrip) {
   EXPECT_EQ(pb[0].prediction.status, PredictionStatus::kClamped);
   EXPECT_EQ(pb[1].prediction.pressures_kpa, Vec3(1, 2, 3));
 
-  std::vector<RunRow> run = {{Vec3(1, 2, 3), Vec3(4, 5, 6), Vec3(1, 2, 4), 1.0, PredictionStatus::kOk}};
+  std::vector<RunRow> run(1);
+  run[0].target_mm = Vec3(1, 2, 3);
+  run[0].commanded_kpa = Vec3(4, 5, 6);
+  run[0].measured_mm = Vec3(1, 2, 4);
+  run[0].error_mm = 1.0;
   WriteRun(dir / "r.csv", run, {"run"});
   const auto rb = ReadRun(dir / "r.csv");
   ASSERT_EQ(rb.size(), 1u);

@@ -95,8 +95,10 @@ TEST_F(StudyTest, WritesTheWholeReport) {
   }
   // Table 1: a row per model, in order, with finite numbers.
   const CsvTable t = CsvTable::Parse("table1.csv", ReadText((d / "table1.csv").string()));
+  // DATA.md's columns, then (on the simulated rig) the noise-free tip's error.
   EXPECT_EQ(t.header(), (std::vector<std::string>{"model", "mean_mm", "max_mm", "std_mm", "mean_pct_length",
-                                                  "mape_pct", "max_ape_pct", "r2"}));
+                                                  "mape_pct", "max_ape_pct", "r2", "true_mean_mm",
+                                                  "true_max_mm", "true_std_mm"}));
   ASSERT_EQ(t.rows().size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(t.rows()[i].fields[0], Table1Models()[i]);

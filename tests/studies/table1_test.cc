@@ -157,7 +157,8 @@ TEST(Table1, TheNoiseFreeErrorBesideTheMeasuredOne) {
   // Without it in every row, the columns stay DATA.md's.
   Table1Row plain = row;
   plain.true_position.reset();
-  EXPECT_EQ(FormatTable1Csv({row, plain}).substr(0, 70),
+  const std::string mixed = FormatTable1Csv({row, plain});
+  EXPECT_EQ(mixed.substr(0, mixed.find('\n') + 1),
             "model,mean_mm,max_mm,std_mm,mean_pct_length,mape_pct,max_ape_pct,r2\n");
 }
 
