@@ -1,6 +1,7 @@
 // `softik train --model ensemble|bp-hysteresis` (CLI.md): the ensemble and
 // the history-aware inverse trained with the --recipe's options. Part of the
 // training code the executable and the Python module share.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <map>
@@ -58,6 +59,48 @@ TrainerOptions RecipeOptions(const NetworkTraining& t, const std::vector<Vec3>& 
   if (t.recipe == RecipeKind::kPaper) return t.options;
   TrainBpNetworkRecipe(inputs, outputs, groups, t.softik, t.options, nullptr, choice);
   return ChosenOptions(t.options, *choice);
+}
+
+// bp-hysteresis in the play form: the samples carry the sensors' pressures.
+// Every row moves the valve model's operators; the training rows (`keep`)
+// are fitted. The recipe's validation rows go by command.
+TrainOutcome TrainPlayKind(const TrainArgs& args, const NetworkTraining& t, const PressureLimits& limits,
+                           const SampleFile& samples, const std::set<std::array<double, 3>>& keep,
+                           std::size_t n_train) {
+  std::vector<bool> use(samples.rows.size());
+  std::vector<Vec3> tips, realised;
+  std::vector<std::size_t> groups;
+  std::map<std::array<double, 3>, std::size_t> command_index;
+  for (std::size_t n = 0; n < samples.rows.size(); ++n) {
+    const SampleRow& r = samples.rows[n];
+    const std::array<double, 3> c = {r.pressures_kpa[0], r.pressures_kpa[1], r.pressures_kpa[2]};
+    use[n] = keep.count(c) != 0;
+    if (!use[n]) continue;
+    tips.push_back(r.tip_mm);
+    realised.push_back(*r.measured_kpa);
+    groups.push_back(command_index.emplace(c, command_index.size()).first->second);
+  }
+  RecipeChoice choice;
+  PlayHysteresisSummary s;
+  const auto model = WithProgress("train", [&] {
+    const TrainerOptions o = RecipeOptions(t, tips, realised, &groups, &choice);
+    return TrainPlayHysteresisModel(samples, use, o, limits, &s);
+  });
+  nlohmann::ordered_json weights = nlohmann::ordered_json::array();
+  for (const auto& w : s.weights) weights.push_back(w);
+  nlohmann::ordered_json j = {
+      {"kind", "bp-hysteresis"},
+      {"form", "play"},
+      {"play_widths_kpa", s.widths_kpa},
+      {"play_weights", weights},
+      {"play_rms_kpa", JsonDouble(s.play_rms_kpa)},
+      {"plain_rms_kpa", JsonDouble(s.plain_rms_kpa)},
+      {"rows", s.rows},
+      {"iterations", t.recipe == RecipeKind::kSoftik ? choice.iterations : t.options.max_iterations},
+      {"train_loss", s.final_mse},
+      {"seconds", s.seconds},
+      {"termination", "valve operators fitted, network trained"}};
+  return Finish(args, *model, t, &choice, n_train, j);
 }
 
 }  // namespace
@@ -118,6 +161,9 @@ TrainOutcome TrainHysteresisKind(const TrainArgs& args) {
     groups.push_back(command_index.emplace(c, command_index.size()).first->second);
   }
   if (rows.empty()) throw InputError("bp-hysteresis: no training rows");
+  const bool measured = std::all_of(samples.rows.begin(), samples.rows.end(),
+                                    [](const SampleRow& r) { return r.measured_kpa.has_value(); });
+  if (measured) return TrainPlayKind(args, t, limits, samples, keep, train.size());
   RecipeChoice choice;
   HysteresisSummary s;
   const auto model = WithProgress("train", [&] {
@@ -126,6 +172,7 @@ TrainOutcome TrainHysteresisKind(const TrainArgs& args) {
   });
   nlohmann::ordered_json j = {
       {"kind", "bp-hysteresis"},
+      {"form", "offset"},
       {"offset_kpa", {s.offset_kpa[0], s.offset_kpa[1], s.offset_kpa[2]}},
       {"delta_kpa", s.delta_kpa},
       {"rows", s.rows},

@@ -441,6 +441,40 @@ def spline_section(path):
     return lines
 
 
+def hysteresis_section(path):
+    """bench/hysteresis-vs-bp's figures: bp-hysteresis (play form) against
+    plain BP along the figure-8 on the simulated rig, rig seeds 1-5."""
+    if not os.path.exists(path):
+        return ["`bench/hysteresis-vs-bp` has not run (hysteresis_vs_bp.json missing)."]
+    r = load(path)
+    rows = r["rows"]
+    ratios = [x["hysteresis"]["true_mean_mm"] / x["bp"]["true_mean_mm"] for x in rows]
+    mean_ratio = sum(x["hysteresis"]["true_mean_mm"] for x in rows) / sum(x["bp"]["true_mean_mm"] for x in rows)
+    ok = "met" if max(ratios) <= r["target_ratio"] else "NOT met"
+    lines = [
+        "The simulated rig with its valve hysteresis, ripple and camera noise, for each rig seed: "
+        "BP (softik's recipe) trained on `softik collect grid`, bp-hysteresis on "
+        "`softik collect excitation` (a random walk of commands whose rows carry the sensors' "
+        "pressures, so the play form is trained: valve play operators fitted to commanded -> "
+        "measured pressures and inverted along the path), both driven along the default figure-8 "
+        f"(`bench/hysteresis-vs-bp`, softik {r['revision']}; load average before {r['load_before']}, "
+        f"after {r['load_after']}). True error: the noise-free tip's. "
+        f"Target: bp-hysteresis's true error at most {r['target_ratio']}x plain BP's: {ok} "
+        f"(highest ratio {max(ratios):.2f}; over the seeds {mean_ratio:.2f}).",
+        "",
+        "| rig seed | BP true mean, mm | BP measured mean, mm | bp-hysteresis true mean, mm | "
+        "bp-hysteresis measured mean, mm | ratio (true) | valve fit rms / commanded rms, kPa |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for x, ratio in zip(rows, ratios):
+        b, h = x["bp"], x["hysteresis"]
+        fit = (f"{h['play_rms_kpa']:.2f} / {h['plain_rms_kpa']:.2f}" if h.get("play_rms_kpa") is not None
+               else h["form"])
+        lines.append(f"| {x['seed']} | {b['true_mean_mm']:.3f} | {b['mean_mm']:.3f} | "
+                     f"{h['true_mean_mm']:.3f} | {h['mean_mm']:.3f} | {ratio:.2f} | {fit} |")
+    return lines
+
+
 def main():
     results = sys.argv[1]
     machine = load(os.path.join(results, "machine.json"))
@@ -497,6 +531,10 @@ def main():
     out.append("## The spline inversion")
     out.append("")
     out.extend(spline_section(os.path.join(results, "spline_vs_bp.json")))
+    out.append("")
+    out.append("## History-aware inverse (bp-hysteresis)")
+    out.append("")
+    out.extend(hysteresis_section(os.path.join(results, "hysteresis_vs_bp.json")))
     out.append("")
     out.append("## Time to the first report")
     out.append("")

@@ -55,7 +55,22 @@ class InverseModel {
   // ignores `previous_kpa`.
   virtual Raw PredictRawFrom(const Vec3& tip_mm, const Vec3& previous_kpa) const;
 
+  // What PredictPath keeps between targets: Next answers a target, then
+  // Commanded receives the pressures that answer became (within the limits),
+  // which are what the actuator is driven with.
+  class PathState {
+   public:
+    virtual ~PathState() = default;
+    virtual Raw Next(const Vec3& tip_mm) = 0;
+    virtual void Commanded(const Vec3& pressures_kpa) = 0;
+  };
+  // The default: PredictRaw for the first target, then PredictRawFrom the
+  // previous commanded pressures. A model whose answer depends on more of the
+  // history (hysteresis) returns its own.
+  virtual std::unique_ptr<PathState> StartPath() const;
+
  private:
+  class WarmStartPath;
   PressureLimits limits_;
 };
 

@@ -6,6 +6,8 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/Dense>
+
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/seed.h"
@@ -214,6 +216,152 @@ std::unique_ptr<HysteresisModel> TrainHysteresisModel(const std::vector<HistoryS
     summary->rows = static_cast<int>(rows.size());
     summary->seconds = SecondsSince(start);
   }
+  return model;
+}
+
+std::vector<double> PlayWidthGrid(const PressureLimits& limits) {
+  const double scale = limits.span_kpa() / 200.0;
+  std::vector<double> widths = {0.0};
+  for (double r : {0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0}) widths.push_back(r * scale);
+  return widths;
+}
+
+namespace {
+
+// argmin |F theta - y|^2 with theta_k >= 0 for k >= 1 (theta_0, the
+// offset, free): Lawson and Hanson's active-set method, each least-squares
+// step solved by column-pivoting QR on the passive columns (the play
+// features are nearly collinear, so the normal equations would lose digits).
+Eigen::VectorXd NonNegativeLeastSquares(const Eigen::MatrixXd& f, const Eigen::VectorXd& y) {
+  const Eigen::Index n = f.cols();
+  std::vector<bool> passive(static_cast<std::size_t>(n), false);
+  passive[0] = true;
+  const auto solve_passive = [&] {
+    std::vector<Eigen::Index> cols;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (passive[static_cast<std::size_t>(k)]) cols.push_back(k);
+    }
+    Eigen::MatrixXd fp(f.rows(), static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t c = 0; c < cols.size(); ++c) fp.col(static_cast<Eigen::Index>(c)) = f.col(cols[c]);
+    const Eigen::VectorXd sp = fp.colPivHouseholderQr().solve(y);
+    Eigen::VectorXd s = Eigen::VectorXd::Zero(n);
+    for (std::size_t c = 0; c < cols.size(); ++c) s[cols[c]] = sp[static_cast<Eigen::Index>(c)];
+    return s;
+  };
+  Eigen::VectorXd theta = solve_passive();
+  const double tol = 1e-10 * std::max(1.0, (f.transpose() * y).cwiseAbs().maxCoeff());
+  for (Eigen::Index outer = 0; outer < 3 * n; ++outer) {
+    const Eigen::VectorXd gradient = f.transpose() * (y - f * theta);
+    Eigen::Index best = -1;
+    for (Eigen::Index k = 1; k < n; ++k) {
+      if (!passive[static_cast<std::size_t>(k)] && gradient[k] > tol &&
+          (best < 0 || gradient[k] > gradient[best])) {
+        best = k;
+      }
+    }
+    if (best < 0) break;
+    passive[static_cast<std::size_t>(best)] = true;
+    for (Eigen::Index inner = 0; inner < 3 * n; ++inner) {
+      const Eigen::VectorXd s = solve_passive();
+      double alpha = 1.0;
+      for (Eigen::Index k = 1; k < n; ++k) {
+        if (passive[static_cast<std::size_t>(k)] && s[k] <= 0.0) {
+          alpha = std::min(alpha, theta[k] / (theta[k] - s[k]));
+        }
+      }
+      if (alpha >= 1.0) {
+        theta = s;
+        break;
+      }
+      theta += alpha * (s - theta);
+      for (Eigen::Index k = 1; k < n; ++k) {
+        if (passive[static_cast<std::size_t>(k)] && theta[k] <= 1e-14) {
+          passive[static_cast<std::size_t>(k)] = false;
+          theta[k] = 0.0;
+        }
+      }
+    }
+  }
+  return theta;
+}
+
+}  // namespace
+
+PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& use,
+                               const PressureLimits& limits, double* rms_kpa, double* plain_rms_kpa) {
+  if (use.size() != file.rows.size()) throw InputError("play operators: one use flag per row");
+  for (const SampleRow& r : file.rows) {
+    if (!r.measured_kpa) {
+      throw InputError("play operators: every row needs the measured pressures (m1_kpa, m2_kpa, m3_kpa)");
+    }
+  }
+  PlayOperators play;
+  play.widths_kpa = PlayWidthGrid(limits);
+  const std::size_t nw = play.widths_kpa.size();
+  double ss = 0.0, ss_plain = 0.0;
+  std::size_t n_used = 0;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<double> z(nw, limits.safe_kpa());
+    std::vector<Eigen::VectorXd> features;
+    std::vector<double> targets;
+    Eigen::VectorXd f(static_cast<Eigen::Index>(nw + 1));
+    for (std::size_t n = 0; n < file.rows.size(); ++n) {
+      const SampleRow& r = file.rows[n];
+      if (n > 0 && r.rep != file.rows[n - 1].rep) z.assign(nw, limits.safe_kpa());
+      const double x = r.pressures_kpa[i];
+      f[0] = 1.0;
+      for (std::size_t j = 0; j < nw; ++j) {
+        z[j] = std::max(x - play.widths_kpa[j], std::min(x + play.widths_kpa[j], z[j]));
+        f[static_cast<Eigen::Index>(j + 1)] = z[j];
+      }
+      if (!use[n]) continue;
+      const double m = (*r.measured_kpa)[i];
+      features.push_back(f);
+      targets.push_back(m);
+      ss_plain += (m - x) * (m - x);
+    }
+    if (targets.empty()) throw InputError("play operators: no rows to fit");
+    Eigen::MatrixXd design(static_cast<Eigen::Index>(targets.size()), static_cast<Eigen::Index>(nw + 1));
+    Eigen::VectorXd measured(static_cast<Eigen::Index>(targets.size()));
+    for (std::size_t n = 0; n < targets.size(); ++n) {
+      design.row(static_cast<Eigen::Index>(n)) = features[n].transpose();
+      measured[static_cast<Eigen::Index>(n)] = targets[n];
+    }
+    const Eigen::VectorXd theta = NonNegativeLeastSquares(design, measured);
+    play.intercept_kpa[i] = theta[0];
+    play.weights[static_cast<std::size_t>(i)].assign(theta.data() + 1, theta.data() + theta.size());
+    ss += (measured - design * theta).squaredNorm();
+    n_used = targets.size();
+  }
+  if (rms_kpa != nullptr) *rms_kpa = std::sqrt(ss / (3.0 * static_cast<double>(n_used)));
+  if (plain_rms_kpa != nullptr) *plain_rms_kpa = std::sqrt(ss_plain / (3.0 * static_cast<double>(n_used)));
+  if (std::string why; !play.IsValid(&why)) throw InputError("play operators: the fit gave no valid model: " + why);
+  return play;
+}
+
+std::unique_ptr<HysteresisModel> TrainPlayHysteresisModel(const SampleFile& file, const std::vector<bool>& use,
+                                                          const TrainerOptions& trainer,
+                                                          const PressureLimits& limits,
+                                                          PlayHysteresisSummary* summary) {
+  const auto start = std::chrono::steady_clock::now();
+  if (std::string why; !limits.IsValid(&why)) throw InputError("hysteresis: " + why);
+  PlayHysteresisSummary s;
+  PlayOperators play = FitPlayOperators(file, use, limits, &s.play_rms_kpa, &s.plain_rms_kpa);
+  std::vector<Vec3> tips, realised;
+  for (std::size_t n = 0; n < file.rows.size(); ++n) {
+    if (!use[n]) continue;
+    tips.push_back(file.rows[n].tip_mm);
+    realised.push_back(*file.rows[n].measured_kpa);
+  }
+  TrainingSummary ts;
+  BpNetwork f = TrainBpNetwork(tips, realised, trainer, &ts);
+  s.widths_kpa = play.widths_kpa;
+  s.weights = play.weights;
+  s.final_mse = ts.final_mse;
+  s.rows = static_cast<int>(tips.size());
+  auto model = std::make_unique<HysteresisModel>(std::move(f), std::move(play), limits);
+  s.seconds = SecondsSince(start);
+  if (summary != nullptr) *summary = s;
   return model;
 }
 

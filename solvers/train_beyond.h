@@ -9,6 +9,7 @@
 //                                 trainer_options, limits, &hs);
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -89,5 +90,40 @@ std::unique_ptr<HysteresisModel> TrainHysteresisModel(const std::vector<HistoryS
                                                       const TrainerOptions& trainer,
                                                       const PressureLimits& limits,
                                                       HysteresisSummary* summary);
+
+// The play form (models/hysteresis_model.h): Prandtl-Ishlinskii operators of
+// each chamber's valve fitted to the command sequence -> the sensors'
+// pressures, then the network tip -> measured pressures.
+struct PlayHysteresisSummary {
+  std::vector<double> widths_kpa;
+  std::array<std::vector<double>, 3> weights;
+  double play_rms_kpa = 0.0;   // measured - the operators' output, on the fitted rows
+  double plain_rms_kpa = 0.0;  // measured - commanded, on the same rows
+  double final_mse = 0.0;      // the network's last training MSE (standardised)
+  int rows = 0;                // rows the network trained on
+  double seconds = 0.0;
+};
+
+// The operators' widths tried: 0 (the command itself), then 0.25 to 8 kPa per
+// 200 kPa of the limits' span; the fit keeps each width's weight >= 0 (most
+// end at 0).
+std::vector<double> PlayWidthGrid(const PressureLimits& limits);
+
+// Fits PlayOperators to `file`'s rows in collection order: commanded
+// pressures -> measured (m1_kpa ...; every row needs them, else an input
+// Error). The operators start at the vented pressure and return to it at
+// every change of `rep` (a new pass, hw/collect vents between passes); rows
+// with use[n] false move them but are not fitted. Non-negative least squares
+// per chamber, with a free offset. `plain_rms_kpa` (may be null): measured -
+// commanded on the fitted rows; `rms_kpa`: what is left after the fit.
+PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& use,
+                               const PressureLimits& limits, double* rms_kpa, double* plain_rms_kpa);
+
+// The play form: the operators as above, and the network tip -> measured
+// pressures trained with `trainer` on the rows with use[n] true.
+std::unique_ptr<HysteresisModel> TrainPlayHysteresisModel(const SampleFile& file, const std::vector<bool>& use,
+                                                          const TrainerOptions& trainer,
+                                                          const PressureLimits& limits,
+                                                          PlayHysteresisSummary* summary);
 
 }  // namespace softik

@@ -114,7 +114,9 @@ SampleFile CollectExcitation(Rig& rig, int steps, std::uint64_t seed, double mar
     SampleRow row;
     row.pressures_kpa = command;
     row.tip_mm = rig.MeasureTip();
+    row.measured_kpa = rig.ReadPressures();
     row.rep = 1;
+    row.t_s = rig.ElapsedSeconds();
     file.rows.push_back(row);
   }
   rig.Vent();

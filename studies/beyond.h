@@ -94,7 +94,9 @@ BeyondResult RunBeyond(const BeyondInputs& inputs, const BeyondOptions& options)
 // Excitation run for hysteresis: from vented, a seeded random walk of
 // `steps` commands per chamber with step sizes log-uniform in [0.5, 20] % of
 // the limits' span (1 to 40 kPa on 0:200) and random signs, kept within [lo, hi] = limits shrunk by margin_pct of the
-// span; one tip measurement per command. Rows in measurement order, rep 1.
+// span; per command one tip measurement and the sensors' pressures
+// (measured_kpa, which train the play form of bp-hysteresis) at the rig's
+// clock (t_s). Rows in measurement order, rep 1.
 SampleFile CollectExcitation(Rig& rig, int steps, std::uint64_t seed, double margin_pct = 5.0);
 
 }  // namespace softik

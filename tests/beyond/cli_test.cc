@@ -67,6 +67,33 @@ TEST(BeyondCli, TrainPredictWithUncertaintyAndDriveClosedLoop) {
   EXPECT_EQ(r.status, 2) << r.err;
 }
 
+TEST(BeyondCli, BpHysteresisTakesThePlayFormWhenTheRowsCarryTheSensorsPressures) {
+  ScratchDir dir;
+  auto r = RunSoftik("collect excitation --steps 240 --seed 4 --out ex.csv", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const CsvTable ex = CsvTable::Parse("ex.csv", ReadText(dir / "ex.csv"));
+  ASSERT_GE(ex.Find("m1_kpa"), 0);
+  r = RunSoftik("train --data ex.csv --model bp-hysteresis --out h.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["form"], "play");
+  // The fitted valve explains the measured pressures better than the commands do.
+  EXPECT_LT(j["play_rms_kpa"].get<double>(), j["plain_rms_kpa"].get<double>());
+  EXPECT_EQ(j["play_weights"].size(), 3u);
+  testing::WriteText(dir / "path.csv", "x_mm,y_mm,z_mm\n0,0,212\n3,-3,212\n6,-6,211\n");
+  r = RunSoftik("drive --model h.json --targets path.csv --out run.csv", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(ReadRun(dir / "run.csv").size(), 3u);
+
+  // Without the sensors' columns: the offset form.
+  SampleFile f = ReadSamples(dir / "ex.csv");
+  for (SampleRow& row : f.rows) row.measured_kpa.reset();
+  WriteSamples(dir / "ex-no-m.csv", f);
+  r = RunSoftik("train --data ex-no-m.csv --model bp-hysteresis --out o.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["form"], "offset");
+}
+
 TEST(BeyondCli, TrainShowsProgressOnlyOnATerminal) {
   ScratchDir dir;
   if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1)";

@@ -2,13 +2,17 @@
 // and global-search initialisation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 
 #include "beyond/test_rig.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "hw/hysteresis.h"
 #include "models/ensemble_model.h"
 #include "models/hysteresis_model.h"
 #include "models/model_file.h"
@@ -136,6 +140,137 @@ TEST(HysteresisModel, LearnsThePlayAndBeatsThePlainNetworkAlongAPath) {
   const double e_h = MeanError(Drive(*model, a, path, DriveOptions{}));
   const double e_p = MeanError(Drive(*plain, b, path, DriveOptions{}));
   EXPECT_LT(e_h, 0.7 * e_p) << "hysteresis " << e_h << " mm, plain " << e_p << " mm";
+}
+
+// A seeded random walk of commands within [20, 180] kPa, steps of both signs
+// and sizes from 1 to 30 kPa.
+std::vector<Vec3> RandomWalk(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> out;
+  Vec3 p = Vec3::Constant(100.0);
+  for (int k = 0; k < n; ++k) {
+    for (int i = 0; i < 3; ++i) p[i] = std::clamp(p[i] + std::copysign(std::pow(30.0, std::abs(u(rng))), u(rng)), 20.0, 180.0);
+    out.push_back(p);
+  }
+  return out;
+}
+
+TEST(PlayOperators, InvertGivesTheCommandThatRealisesTheTargetFromAnyState) {
+  PlayOperators play;
+  play.widths_kpa = {0.0, 1.0, 3.0, 6.0};
+  play.weights = {std::vector<double>{0.5, 0.2, 0.2, 0.1}, std::vector<double>{0.0, 0.0, 1.0, 0.0},
+                  std::vector<double>{0.1, 0.3, 0.0, 0.55}};
+  play.intercept_kpa = Vec3(0.5, -1.0, 2.0);
+  std::string why;
+  ASSERT_TRUE(play.IsValid(&why)) << why;
+  PlayOperators::State state = play.Rest(0.0);
+  const std::vector<Vec3> walk = RandomWalk(200, 5);
+  for (std::size_t k = 0; k < walk.size(); ++k) {
+    // A target the operators can realise from here: what some command gives.
+    PlayOperators::State probe = state;
+    const Vec3 target = play.Apply(walk[(k * 7 + 3) % walk.size()], &probe);
+    const Vec3 x = play.Invert(target, state, -50.0, 250.0);
+    probe = state;
+    EXPECT_NEAR((play.Apply(x, &probe) - target).norm(), 0.0, 1e-9) << "step " << k;
+    play.Apply(walk[k], &state);
+  }
+  // Beyond what the range realises: the nearer end.
+  EXPECT_EQ(play.Invert(Vec3::Constant(1e4), state, 0.0, 200.0), Vec3::Constant(200.0));
+  EXPECT_EQ(play.Invert(Vec3::Constant(-1e4), state, 0.0, 200.0), Vec3::Constant(0.0));
+  // Refused: a negative weight, a weight count that does not match the widths.
+  PlayOperators bad = play;
+  bad.weights[1][2] = -0.1;
+  EXPECT_FALSE(bad.IsValid(&why));
+  bad = play;
+  bad.weights[0].pop_back();
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_THROW(HysteresisModel(ConstantNetwork(Vec3::Zero()), bad, PressureLimits{}), Error);
+}
+
+// Rows commanded along `walk`, measured through each chamber's valve.
+SampleFile ThroughValves(const std::vector<Vec3>& walk, std::array<PlayHysteresis, 3> valves) {
+  SampleFile file;
+  for (const Vec3& p : walk) {
+    SampleRow r;
+    r.pressures_kpa = p;
+    r.tip_mm = KnownTip(p);
+    r.measured_kpa = Vec3(valves[0].Apply(p[0]), valves[1].Apply(p[1]), valves[2].Apply(p[2]));
+    file.rows.push_back(r);
+  }
+  return file;
+}
+
+TEST(PlayOperators, TheFitReproducesEachValveOnARunItDidNotSee) {
+  // Chamber 1: widths on the fit's grid; 2: one width between grid points; 3: no play.
+  const std::array<PlayHysteresis, 3> valves = {PlayHysteresis({1.0, 2.0, 4.0}, {0.3, 0.4, 0.3}, 0.0),
+                                                PlayHysteresis({2.5}, {1.0}, 0.0),
+                                                PlayHysteresis({}, {}, 0.0)};
+  const SampleFile fit = ThroughValves(RandomWalk(400, 1), valves);
+  double rms = 0.0, plain = 0.0;
+  const PlayOperators play = FitPlayOperators(fit, std::vector<bool>(fit.rows.size(), true), PressureLimits{}, &rms, &plain);
+  EXPECT_LT(rms, 0.1 * plain) << rms << " kPa left of " << plain;
+  const SampleFile check = ThroughValves(RandomWalk(300, 2), valves);
+  PlayOperators::State state = play.Rest(PressureLimits{}.safe_kpa());
+  Vec3 worst = Vec3::Zero(), worst_plain = Vec3::Zero();
+  for (const SampleRow& r : check.rows) {
+    const Vec3 y = play.Apply(r.pressures_kpa, &state);
+    worst = worst.cwiseMax((y - *r.measured_kpa).cwiseAbs());
+    worst_plain = worst_plain.cwiseMax((r.pressures_kpa - *r.measured_kpa).cwiseAbs());
+  }
+  EXPECT_LT(worst[0], 1e-3);  // exactly representable
+  EXPECT_LT(worst[1], 0.2 * worst_plain[1]) << worst[1] << " of " << worst_plain[1];
+  EXPECT_LT(worst[2], 1e-3);
+  // Rows not used still move the operators: fitting half the rows gives the same model.
+  std::vector<bool> half(fit.rows.size());
+  for (std::size_t n = 0; n < half.size(); ++n) half[n] = n % 2 == 0;
+  const PlayOperators p2 = FitPlayOperators(fit, half, PressureLimits{}, nullptr, nullptr);
+  for (std::size_t j = 0; j < play.widths_kpa.size(); ++j) EXPECT_NEAR(p2.weights[0][j], play.weights[0][j], 1e-3);
+  SampleFile unmeasured = fit;
+  unmeasured.rows[7].measured_kpa.reset();
+  EXPECT_THROW(FitPlayOperators(unmeasured, half, PressureLimits{}, nullptr, nullptr), Error);
+}
+
+TEST(HysteresisModel, ThePlayFormDrivesCloserThanThePlainNetworkAndRoundTrips) {
+  const double play_kpa = 4.0;
+  TestRig rig(play_kpa);
+  SampleFile file;
+  for (const Vec3& p : RandomWalk(300, 11)) {
+    rig.SetPressures(p);
+    SampleRow r;
+    r.pressures_kpa = p;
+    r.measured_kpa = rig.ReadPressures();
+    r.tip_mm = rig.MeasureTip();
+    file.rows.push_back(r);
+  }
+  PlayHysteresisSummary s;
+  const auto model = TrainPlayHysteresisModel(file, std::vector<bool>(file.rows.size(), true), FastLm(6),
+                                              PressureLimits{}, &s);
+  ASSERT_NE(model->play(), nullptr);
+  EXPECT_LT(s.play_rms_kpa, 0.1 * s.plain_rms_kpa);
+  const auto plain = TrainBpInverse(AverageRepetitions(file), FastLm(6), PressureLimits{}, nullptr);
+  const std::vector<Vec3> path = LoopTargets(40);
+  TestRig a(play_kpa), b(play_kpa);
+  const double e_h = MeanError(Drive(*model, a, path, DriveOptions{}));
+  const double e_p = MeanError(Drive(*plain, b, path, DriveOptions{}));
+  EXPECT_LT(e_h, 0.5 * e_p) << "play form " << e_h << " mm, plain " << e_p << " mm";
+  for (const Vec3& c : a.commands()) EXPECT_TRUE(PressureLimits{}.Contains(c));
+
+  testing::ScratchDir dir;
+  SaveModel(dir / "p.json", *model, Provenance{});
+  const LoadedModel back = LoadModel(dir / "p.json");
+  const auto x = model->PredictPath(path), y = back.model->PredictPath(path);
+  for (std::size_t i = 0; i < path.size(); ++i) EXPECT_EQ(x[i].pressures_kpa, y[i].pressures_kpa);
+  std::string text = testing::ReadText(dir / "p.json");
+  text.replace(text.find("\"widths_kpa\""), 12, "\"widths_xxx\"");
+  testing::WriteText(dir / "bad.json", text);
+  try {
+    LoadModel(dir / "bad.json");
+    FAIL() << "no error";
+  } catch (const Error& err) {
+    EXPECT_EQ(err.kind(), ErrorKind::kInput);
+    EXPECT_NE(std::string(err.what()).find("bad.json"), std::string::npos);
+  }
 }
 
 TEST(Ensemble, UncertaintyGrowsOffTheTrainingData) {
