@@ -8,7 +8,7 @@ target_link_libraries(softik_app_train PUBLIC softik::studies softik::core softi
   softik::calibration softik::hw CLI11::CLI11 nlohmann_json::nlohmann_json)
 softik_target_defaults(softik_app_train)
 
-add_executable(softik main.cc commands_study.cc commands_collect.cc commands_calibrate.cc)
+add_executable(softik main.cc commands_study.cc commands_collect.cc commands_calibrate.cc commands_learn.cc)
 # The real rig: cameras calibrate|track, import tracker, rig check.
 target_sources(softik PRIVATE commands_rig.cc)
 target_link_libraries(softik PRIVATE softik_app_train softik::studies softik::core softik::models softik::solvers softik::calibration softik::hw

@@ -22,6 +22,9 @@ void RegisterStudyCommands(CLI::App& app);
 // cameras calibrate|track, import tracker, rig check (app/commands_rig.cc).
 void RegisterRigCommands(CLI::App& app);
 
+// learn (app/commands_learn.cc).
+void RegisterLearnCommand(CLI::App& app);
+
 // collect excitation, beyond train|drive|compare-init|study (app/commands_beyond.cc);
 // after RegisterCollectCommands, whose `collect` it extends.
 void RegisterBeyondCommands(CLI::App& app);

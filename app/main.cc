@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   softik::app::RegisterCollectCommands(app);
   softik::app::RegisterRigCommands(app);
   softik::app::RegisterStudyCommands(app);
+  softik::app::RegisterLearnCommand(app);
   softik::app::RegisterBeyondCommands(app);
   try {
     app.parse(argc, argv);

@@ -452,7 +452,8 @@ def hysteresis_section(path):
     mean_ratio = sum(x["hysteresis"]["true_mean_mm"] for x in rows) / sum(x["bp"]["true_mean_mm"] for x in rows)
     ok = "met" if max(ratios) <= r["target_ratio"] else "NOT met"
     lines = [
-        "The simulated rig with its valve hysteresis, ripple and camera noise, for each rig seed: "
+        "The simulated rig with its valve hysteresis, ripple and camera noise, for each rig seed S "
+        "(build seed S and noise seed S): "
         "BP (softik's recipe) trained on `softik collect grid`, bp-hysteresis on "
         "`softik collect excitation` (a random walk of commands whose rows carry the sensors' "
         "pressures, so the play form is trained: valve play operators fitted to commanded -> "
@@ -472,6 +473,51 @@ def hysteresis_section(path):
                else h["form"])
         lines.append(f"| {x['seed']} | {b['true_mean_mm']:.3f} | {b['mean_mm']:.3f} | "
                      f"{h['true_mean_mm']:.3f} | {h['mean_mm']:.3f} | {ratio:.2f} | {fit} |")
+    return lines
+
+
+def learn_section(path):
+    """bench/learn-rounds' figures: softik learn's last model against the
+    starting one along the figure-8, rig seeds 1-5, by measurements per
+    waypoint; the issue's target is on the mean over the seeds."""
+    if not os.path.exists(path):
+        return ["`bench/learn-rounds` has not run (learn_rounds.json missing)."]
+    r = load(path)
+    counts = sorted({x["measurements"] for x in r["rows"]})
+    lines = [
+        "`softik learn --rounds " + str(r["rounds"]) + "` on the simulated rig (hysteresis, ripple and "
+        "camera noise) for each rig seed S (build seed S and noise seed S), starting from BP (softik's "
+        "recipe) trained on `softik collect grid`, along that rig's default figure-8; after the rounds "
+        "both models are driven along it again, on noise neither was trained on "
+        f"(`bench/learn-rounds`, softik {r['revision']}; load average before {r['load_before']}, "
+        f"after {r['load_after']}). True error: the noise-free tip's, mean over the seeds. "
+        f"Target: the last model's at most {r['target_ratio']}x the starting model's.",
+        "",
+        "| tip measurements per waypoint | start, true mean, mm | last, true mean, mm | ratio | verdict | "
+        "highest ratio of one seed |",
+        "|---|---|---|---|---|---|",
+    ]
+    for m in counts:
+        rows = [x for x in r["rows"] if x["measurements"] == m]
+        start = sum(x["start"]["true_mean_mm"] for x in rows) / len(rows)
+        last = sum(x["final"]["true_mean_mm"] for x in rows) / len(rows)
+        ok = "met" if last / start <= r["target_ratio"] else "NOT met"
+        default = " (the default)" if m == 1 else ""
+        lines.append(f"| {m}{default} | {start:.3f} | {last:.3f} | {last / start:.2f} | {ok} | "
+                     f"{max(x['ratio'] for x in rows):.2f} |")
+    lines += [
+        "",
+        "By seed, with the default (one measurement per waypoint):",
+        "",
+        "| rig seed | true mean by round (the model driven), mm | start, true mean, mm | last, true mean, mm | "
+        "start, measured mean, mm | last, measured mean, mm | ratio |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for x in (x for x in r["rows"] if x["measurements"] == 1):
+        by_round = " → ".join(f"{v:.3f}" for v in x["rounds"])
+        lines.append(f"| {x['seed']} | {by_round} | {x['start']['true_mean_mm']:.3f} | "
+                     f"{x['final']['true_mean_mm']:.3f} | {x['start']['mean_mm']:.3f} | "
+                     f"{x['final']['mean_mm']:.3f} | {x['ratio']:.2f} |")
     return lines
 
 
@@ -535,6 +581,10 @@ def main():
     out.append("## History-aware inverse (bp-hysteresis)")
     out.append("")
     out.extend(hysteresis_section(os.path.join(results, "hysteresis_vs_bp.json")))
+    out.append("")
+    out.append("## Self-improving learning (softik learn)")
+    out.append("")
+    out.extend(learn_section(os.path.join(results, "learn_rounds.json")))
     out.append("")
     out.append("## Time to the first report")
     out.append("")

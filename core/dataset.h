@@ -107,6 +107,9 @@ struct RunRow {
   PredictionStatus status = PredictionStatus::kOk;
   std::optional<Vec3> true_mm;  // noise-free tip, mm
   double true_error_mm = 0.0;   // |true_mm - target_mm|, when true_mm is set
+  // The sensors' pressures after the command (DriveOptions::read_pressures);
+  // not part of the run file.
+  std::optional<Vec3> sensed_kpa;
 };
 // True when every row carries the noise-free tip (and there is a row);
 // throws a runtime Error if some rows do and others do not.

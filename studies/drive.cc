@@ -59,6 +59,7 @@ std::vector<RunRow> DrivePlan(const std::vector<Vec3>& targets_mm,
     for (int m = 0; m < options.measurements_per_waypoint; ++m) sum += rig.MeasureTip();
     row.measured_mm = sum / options.measurements_per_waypoint;
     row.error_mm = (row.measured_mm - row.target_mm).norm();
+    if (options.read_pressures) row.sensed_kpa = rig.ReadPressures();
     row.true_mm = rig.TrueTip();
     if (row.true_mm) row.true_error_mm = (*row.true_mm - row.target_mm).norm();
     rows.push_back(row);

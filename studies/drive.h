@@ -22,6 +22,7 @@ struct DriveOptions {
   int measurements_per_waypoint = 1;  // tip measurements averaged at each waypoint
   bool vent_before = true;            // start from vented chambers
   bool vent_after = true;             // leave the rig vented
+  bool read_pressures = false;        // RunRow::sensed_kpa from Rig::ReadPressures after each command
   bool IsValid(std::string* error) const;
 };
 

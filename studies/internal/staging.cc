@@ -11,7 +11,7 @@ namespace softik::paper_study {
 
 namespace fs = std::filesystem;
 
-Staging::Staging(const std::string& out_dir) : out_dir_(out_dir) {
+Staging::Staging(const std::string& out_dir, const std::vector<std::string>& subdirs) : out_dir_(out_dir) {
   // The directories MakeDirectories is about to create, deepest first.
   std::error_code ec;
   for (fs::path p = fs::path(out_dir_); !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
@@ -25,9 +25,7 @@ Staging::Staging(const std::string& out_dir) : out_dir_(out_dir) {
       throw RuntimeError("cannot create a work directory in " + out_dir_);
     }
     path_ = pattern;
-    for (const char* sub : {"data", "models", "runs", "eval", "sweeps", "figures"}) {
-      MakeDirectories(path_ + "/" + sub);
-    }
+    for (const std::string& sub : subdirs) MakeDirectories(path_ + "/" + sub);
   } catch (...) {
     Discard();
     throw;

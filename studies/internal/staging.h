@@ -1,6 +1,6 @@
-// The paper study's work directory (private to studies/, not installed):
-// DIR/.partial-XXXXXX, with data/, models/, runs/, eval/, sweeps/ and
-// figures/ made, moved into DIR by Commit(). If the study fails first it is
+// A study's work directory (private to studies/, not installed):
+// DIR/.partial-XXXXXX, with its subdirectories (the paper study's: data/,
+// models/, runs/, eval/, sweeps/ and figures/) made, moved into DIR by Commit(). If the study fails first it is
 // removed, and so are DIR and any of its parents that this class created (a
 // DIR that existed before is left as it was).
 //
@@ -17,7 +17,10 @@ namespace softik::paper_study {
 
 class Staging {
  public:
-  explicit Staging(const std::string& out_dir);
+  // `subdirs` are made in the work directory (the paper study's by default).
+  explicit Staging(const std::string& out_dir,
+                   const std::vector<std::string>& subdirs = {"data", "models", "runs", "eval", "sweeps",
+                                                              "figures"});
   ~Staging();
   Staging(const Staging&) = delete;
   Staging& operator=(const Staging&) = delete;
