@@ -102,13 +102,22 @@ void RegisterTrajectory(CLI::App& app) {
 
 // ---- drive -----------------------------------------------------------------
 
+// Tip measurements averaged per waypoint when --measurements is not given.
+// Open loop, averaging only lowers the measured error's noise. Closed loop,
+// each correction follows the measured tip, so its noise is the error left:
+// bench/closed-loop measures the true error by measurements per correction
+// on the simulated rig's noise (bench/README.md, "Closed loop"); it falls
+// steeply up to 4 and little beyond.
+constexpr int kOpenLoopMeasurements = 1;
+constexpr int kClosedLoopMeasurements = 4;
+
 struct DriveArgs {
   std::string model;
   std::string targets;
   std::string out;
   RigArgs rig;
   std::uint64_t seed = 1;
-  int measurements = 1;
+  int measurements = 0;             // --measurements; 0: kOpenLoopMeasurements or kClosedLoopMeasurements
   bool json = false;
   bool closed_loop = false;        // --closed-loop (studies/closed_loop.h)
   ClosedLoopOptions closed_loop_options;
@@ -122,9 +131,9 @@ void RegisterDrive(CLI::App& app) {
       ->required();
   cmd->add_option("--targets", a->targets, "targets file (CSV, DATA.md)")->required();
   cmd->add_option("--out", a->out, "run file to write (CSV, DATA.md)")->required();
-  cmd->add_option("--measurements", a->measurements, "tip measurements averaged per waypoint")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
+  cmd->add_option("--measurements", a->measurements,
+                  "tip measurements averaged per waypoint (default 1; with --closed-loop 4, per correction)")
+      ->check(CLI::Range(1, 1000));
   AddRigArgs(cmd, &a->rig, true);
   AddSeedOption(cmd, &a->seed);
   AddJsonFlag(cmd, &a->json);
@@ -146,14 +155,16 @@ void RegisterDrive(CLI::App& app) {
     const std::vector<Vec3> targets = TargetTips(ReadTargets(a->targets));
     std::unique_ptr<Rig> rig = MakeRig(MakeRigOptions(a->rig, a->seed));
     DriveOptions o;
-    o.measurements_per_waypoint = a->measurements;
+    const int measurements =
+        a->measurements > 0 ? a->measurements : a->closed_loop ? kClosedLoopMeasurements : kOpenLoopMeasurements;
+    o.measurements_per_waypoint = measurements;
     std::vector<RunRow> run;
     ClosedLoopRun closed;
     {
       Progress bar("drive", targets.size());
       if (a->closed_loop) {
         ClosedLoopOptions co = a->closed_loop_options;
-        co.measurements_per_iteration = a->measurements;
+        co.measurements_per_iteration = measurements;
         closed = DriveClosedLoop(*m.model, *rig, targets, co, nullptr, &bar);
         run = closed.Rows();
       } else {
@@ -166,7 +177,7 @@ void RegisterDrive(CLI::App& app) {
     if (a->closed_loop) {
       comments.push_back("closed loop: max_iterations=" + std::to_string(a->closed_loop_options.max_iterations) +
                          " tolerance_mm=" + FormatDouble(a->closed_loop_options.tolerance_mm) +
-                         " mean corrections per waypoint=" + FormatDouble(closed.MeanIterations()));
+                         " measurements=" + std::to_string(measurements) + " mean corrections per waypoint=" + FormatDouble(closed.MeanIterations()));
       WriteFileAtomic(a->out, FormatClosedLoopRun(closed, comments));
     } else {
       WriteRun(a->out, run, comments);

@@ -441,6 +441,37 @@ def spline_section(path):
     return lines
 
 
+def closed_loop_section(path):
+    """bench/closed-loop's figures: closed-loop drives' true error by tip
+    measurements per correction, against open-loop BP, rig seeds 1-5."""
+    if not os.path.exists(path):
+        return ["`bench/closed-loop` has not run (closed_loop.json missing)."]
+    r = load(path)
+    rows, counts = r["rows"], r["counts"]
+    open_mean = sum(x["open_bp"]["true_mean_mm"] for x in rows) / len(rows)
+    lines = [
+        "`softik drive --closed-loop` on the simulated rig (hysteresis, ripple and camera noise) for each "
+        "rig seed S (build seed S and noise seed S), along that rig's default figure-8: BP (softik's recipe, "
+        "trained on `softik collect grid`) and bp-hysteresis (play form, trained on `softik collect "
+        "excitation --steps 1080`), by tip measurements averaged per correction (`--measurements`; "
+        f"`bench/closed-loop`, softik {r['revision']}; load average before {r['load_before']}, after "
+        f"{r['load_after']}). True error: the noise-free tip's, mean over the seeds; open-loop BP: "
+        f"{open_mean:.3f} mm. Target: closed loop with the best model at most {r['target_ratio']}x "
+        "open-loop BP's. Without `--measurements`, a closed-loop drive averages 4.",
+        "",
+        "| measurements per correction | BP closed loop, true mean, mm | ratio | bp-hysteresis closed loop, "
+        "true mean, mm | ratio | verdict (bp-hysteresis) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n in counts:
+        bp = sum(x["closed"]["bp"][n]["true_mean_mm"] for x in rows) / len(rows)
+        h = sum(x["closed"]["bp-hysteresis"][n]["true_mean_mm"] for x in rows) / len(rows)
+        ok = "met" if h / open_mean <= r["target_ratio"] else "NOT met"
+        default = " (the default)" if n == "4" else ""
+        lines.append(f"| {n}{default} | {bp:.3f} | {bp / open_mean:.2f} | {h:.3f} | {h / open_mean:.2f} | {ok} |")
+    return lines
+
+
 def hysteresis_section(path):
     """bench/hysteresis-vs-bp's figures: bp-hysteresis (play form) against
     plain BP along the figure-8 on the simulated rig, rig seeds 1-5."""
@@ -582,6 +613,10 @@ def main():
     out.append("## History-aware inverse (bp-hysteresis)")
     out.append("")
     out.extend(hysteresis_section(os.path.join(results, "hysteresis_vs_bp.json")))
+    out.append("")
+    out.append("## Closed loop")
+    out.append("")
+    out.extend(closed_loop_section(os.path.join(results, "closed_loop.json")))
     out.append("")
     out.append("## Self-improving learning (softik learn)")
     out.append("")

@@ -56,9 +56,16 @@ TEST(BeyondCli, TrainPredictWithUncertaintyAndDriveClosedLoop) {
                 dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
   const CsvTable cl = CsvTable::Parse("cl.csv", ReadText(dir / "cl.csv"));
+  // Closed loop averages 4 tip measurements per correction unless told otherwise.
+  EXPECT_NE(ReadText(dir / "cl.csv").find(" measurements=4 "), std::string::npos);
   ASSERT_GE(cl.Find("iterations"), 0);
   for (const auto& row : cl.rows()) EXPECT_LE(cl.Integer(row, cl.Find("iterations")), 2);
   EXPECT_EQ(ReadRun(dir / "cl.csv").size(), 3u);
+  r = RunSoftik("drive --model h.json --targets path.csv --out cl2.csv --closed-loop --max-iterations 1 "
+                "--measurements 2",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(ReadText(dir / "cl2.csv").find(" measurements=2 "), std::string::npos);
   r = RunSoftik("drive --model h.json --targets path.csv --out open.csv", dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_LT(CsvTable::Parse("open.csv", ReadText(dir / "open.csv")).Find("iterations"), 0);
