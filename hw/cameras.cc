@@ -156,7 +156,10 @@ void WriteCameras(const std::string& path, const CameraSetup& setup) {
   for (int i = 0; i < 2; ++i) {
     const CameraModel& c = setup.cameras[static_cast<std::size_t>(i)];
     fs << (i == 0 ? "camera_a" : "camera_b") << "{";
-    fs << "source" << c.source << "width" << c.width_px << "height" << c.height_px;
+    // write(), not <<: a string that << is given and that starts with '[' or
+    // '{' opens a sequence or a map instead of being written as text.
+    fs.write("source", c.source);
+    fs << "width" << c.width_px << "height" << c.height_px;
     fs << "camera_matrix" << ToCv(c.camera_matrix);
     fs << "distortion" << DistortionMat(c);
     fs << "rotation" << ToCv(c.rotation);

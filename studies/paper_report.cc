@@ -12,6 +12,7 @@
 #include "core/file_util.h"
 #include "hw/rig_config.h"
 #include "hw/sim_rig.h"
+#include "solvers/train_beyond.h"
 #include "studies/internal/paper_study.h"
 #include "studies/provenance.h"
 
@@ -116,7 +117,18 @@ ReportSection SummarySection(const PaperStudy& s) {
              : "") +
       "MAPE, max APE and R^2: pressure prediction on the test rows of the paper's split (" +
       std::to_string(s.data.test.size()) +
-      " pairs; MAPE leaves out the pairs whose true pressure is 0 kPa).");
+      " pairs; MAPE leaves out the pairs whose true pressure is 0 kPa). The first four rows are the "
+      "paper's models trained as the paper did: the reproduction. The softik rows are what `softik "
+      "train` gives by default, on the same fit rows: BP with softik's recipe (" +
+      "input decay " + FormatDouble(s.softik.choice.input_decay) + ", " +
+      std::to_string(s.softik.choice.iterations) + " iterations, chosen on validation rows drawn from the fit "
+      "rows), bp-hysteresis (" +
+      (s.softik.hysteresis_form == "play"
+           ? "play form: a play-operator model of each valve fitted to the commanded and measured pressures of "
+             "the samples in collection order"
+           : "offset form: the samples carry no measured pressures") +
+      "), an ensemble of " + std::to_string(EnsembleOptions{}.members) +
+      " bootstrap networks and the spline inversion; every network trains with the recipe's choice.");
   sec.Table(Table1Table(s.table1, truth));
   sec.Paragraph(
       "The paper's values (Ma et al., Table 1 and Fig. 7), quoted for comparison, not computed "

@@ -240,13 +240,15 @@ void BeyondThePaper(PaperStudy& s) {
 
 // 6c. The best model for the rig: every model driven to the measured tips
 // of the validation rows (held out of every fit; never the test rows or
-// the figure-8), the lowest mean position error wins, ties to the first.
+// the figure-8), in their order as one path (PredictPath, so a
+// history-aware model knows where the rig comes from), the lowest mean
+// position error wins, ties to the first.
 void ChooseBestModel(PaperStudy& s) {
   const std::size_t n = s.models.size();
   const std::vector<Vec3>& targets = s.data.validation.tips_mm;
   std::vector<std::vector<Prediction>> plans(n);
   ParallelFor(n, s.options.threads,
-              [&](std::size_t m) { plans[m] = s.models[m].model->PredictBatch(targets); });
+              [&](std::size_t m) { plans[m] = s.models[m].model->PredictPath(targets); });
   s.validation_mean_mm.assign(n, 0.0);
   s.best_index = 0;
   Progress bar("validation drive", n * targets.size());
@@ -263,6 +265,7 @@ void ChooseBestModel(PaperStudy& s) {
 
 // The options a model file records in its provenance.
 std::string ModelOptionsJson(const PaperStudy& s, const std::string& name) {
+  if (std::string softik = SoftikModelOptionsJson(s, name); !softik.empty()) return softik;
   ojson o;
   o["study"] = "paper";
   o["model"] = name;
@@ -321,7 +324,9 @@ void WriteFiles(PaperStudy& s) {
   WriteFileAtomic(s.Work("sweeps/lr-runs.csv"), SweepRunsCsv(s.lr_runs));
   WriteFileAtomic(s.Work("sweeps/lr-losses.csv"), SweepLossesCsv(s.lr_runs));
   // Table 1 is computed from the files just written, as anyone can redo it.
-  s.table1 = Table1FromFiles(s.Work(""), Table1Models());
+  std::vector<std::string> names;
+  for (const ModelEntry& m : s.models) names.push_back(m.name);
+  s.table1 = Table1FromFiles(s.Work(""), names);
 }
 
 // 8. Figures.
@@ -422,6 +427,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   stage("sweep lr");
   FitInversionBaselines(s);
   stage("inversion baselines");
+  TrainSoftikModels(s);
+  stage("softik models");
   PlanFigure8(s);
   stage("figure-8");
   DriveFigure8(s);

@@ -94,8 +94,11 @@ struct PaperStudyResult {
 // and is moved in at the end).
 PaperStudyResult RunPaperStudy(const PaperStudyOptions& options);
 
-// The models of Table 1, in its order.
+// The paper's models of Table 1, in its order (the reproduction).
 const std::vector<std::string>& Table1Models();
+// softik's models, after the paper's in Table 1: BP with softik's recipe,
+// bp-hysteresis, the ensemble and the spline inversion.
+const std::vector<std::string>& SoftikTable1Models();
 
 // Where `softik drive --model best` looks for the last study's choice:
 // $SOFTIK_STATE_DIR/last-study, else $XDG_STATE_HOME/softik/last-study, else

@@ -22,6 +22,7 @@
 #include "models/analytical_model.h"
 #include "models/inverse_model.h"
 #include "models/inversion_model.h"
+#include "solvers/recipe.h"
 #include "solvers/trainer.h"
 #include "studies/analytical_geometry.h"
 #include "studies/beyond.h"
@@ -45,6 +46,17 @@ struct ModelEntry {
   std::string name;  // Table 1's model column
   const InverseModel* model = nullptr;
   std::string file;  // models/NAME.json
+};
+
+// softik's own models beside the paper's: BP with softik's recipe, the
+// history-aware inverse, the ensemble and the spline inversion, all trained
+// on the fit rows (the validation rows stay held out for the best model).
+struct SoftikModels {
+  std::unique_ptr<InverseModel> bp, hysteresis, ensemble, spline;
+  RecipeChoice choice;          // the recipe's choice for the BP network
+  TrainerOptions options;       // the recipe's options as chosen (the other networks train with them)
+  std::string hysteresis_form;  // "play" (the samples carry the sensors' pressures) or "offset"
+  double spline_smoothing = 0.0;
 };
 
 struct PaperStudy {
@@ -92,6 +104,8 @@ struct PaperStudy {
   // The inversion baselines, and every model of Table 1 in its order.
   TrainerOptions forward_options;
   std::unique_ptr<InversionModel> inversion_bp, inversion_analytical;
+  // softik's models (paper_softik.cc), after the paper's in Table 1.
+  SoftikModels softik;
   std::vector<ModelEntry> models;
 
   // The figure-8 and its drives; per model (models' order) the test-row
@@ -119,6 +133,11 @@ struct PaperStudy {
     return po;
   }
 };
+
+// paper_softik.cc: trains s.softik and appends its models to s.models.
+void TrainSoftikModels(PaperStudy& s);
+// The provenance options of a softik model's file ("" for a paper model).
+std::string SoftikModelOptionsJson(const PaperStudy& s, const std::string& name);
 
 // paper_report.cc: report.md and report.html (and metrics.json, which the
 // reporters write from StudyReport::metrics) into the work directory.

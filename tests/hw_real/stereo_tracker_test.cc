@@ -228,6 +228,20 @@ TEST(Cameras, FileRoundTripAndErrors) {
   EXPECT_THROW(ReadCameras(dir / "absent.yml"), Error);
 }
 
+// Found by fuzzing (tests/fuzz/fuzz_cameras, CI's seeded run): a source
+// that starts with '[' or '{' (a quoted string in the file) made WriteCameras
+// throw OpenCV's exception past every handler, since FileStorage's << takes
+// such a string as the start of a sequence or a map.
+TEST(Cameras, ASourceThatLooksLikeASequenceOrAMapRoundTrips) {
+  ScratchDir dir;
+  for (const std::string source : {"[frames/b_%04d.png", "{x", "]", "}", "[", ":colon", "'quote\"d"}) {
+    CameraSetup setup = RigCameras();
+    setup.cameras[1].source = source;
+    WriteCameras(dir / "cameras.yml", setup);
+    EXPECT_EQ(ReadCameras(dir / "cameras.yml").cameras[1].source, source);
+  }
+}
+
 // Found by fuzzing (tests/fuzz/fuzz_cameras): "rows:`1" makes OpenCV read
 // rows as INT_MAX and allocate 48 GB for camera_a's camera matrix before
 // it reads the data; the declared size is refused first.

@@ -72,6 +72,13 @@ class StudyTest : public ::testing::Test {
   softik::testing::RunResult one_;
 };
 
+// Table 1's models: the paper's, then softik's.
+std::vector<std::string> AllTable1Models() {
+  std::vector<std::string> all = Table1Models();
+  all.insert(all.end(), SoftikTable1Models().begin(), SoftikTable1Models().end());
+  return all;
+}
+
 TEST_F(StudyTest, WritesTheWholeReport) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   EXPECT_EQ(one_.err, "") << "stderr must stay quiet when it is not a terminal";
@@ -83,7 +90,7 @@ TEST_F(StudyTest, WritesTheWholeReport) {
                         "figures/fig6b.svg", "figures/fig7.svg", "figures/fig9.svg", "figures/fig11.svg"}) {
     EXPECT_TRUE(fs::exists(d / f)) << f;
   }
-  for (const std::string& m : Table1Models()) {
+  for (const std::string& m : AllTable1Models()) {
     EXPECT_TRUE(fs::exists(d / ("runs/" + m + ".csv"))) << m;
     EXPECT_TRUE(fs::exists(d / ("eval/" + m + ".csv"))) << m;
     EXPECT_TRUE(fs::exists(d / ("models/" + m + ".json"))) << m;
@@ -99,9 +106,11 @@ TEST_F(StudyTest, WritesTheWholeReport) {
   EXPECT_EQ(t.header(), (std::vector<std::string>{"model", "mean_mm", "max_mm", "std_mm", "mean_pct_length",
                                                   "mape_pct", "max_ape_pct", "r2", "true_mean_mm",
                                                   "true_max_mm", "true_std_mm"}));
-  ASSERT_EQ(t.rows().size(), 4u);
-  for (std::size_t i = 0; i < 4; ++i) {
-    EXPECT_EQ(t.rows()[i].fields[0], Table1Models()[i]);
+  // The paper's rows (the reproduction), then softik's.
+  const std::vector<std::string> all = AllTable1Models();
+  ASSERT_EQ(t.rows().size(), all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(t.rows()[i].fields[0], all[i]);
     for (int c = 1; c < 8; ++c) EXPECT_NO_THROW(t.Number(t.rows()[i], c));
     EXPECT_LT(t.Number(t.rows()[i], 4), 25.0);  // every model drives near the path (% of length)
   }
@@ -140,7 +149,7 @@ TEST_F(StudyTest, ByteIdenticalForOneAndTwoThreads) {
 TEST_F(StudyTest, Table1IsRecomputedFromTheRunFiles) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   const fs::path d = Root() / "one";
-  EXPECT_EQ(FormatTable1Csv(Table1FromFiles(d.string(), Table1Models())), ReadText((d / "table1.csv").string()));
+  EXPECT_EQ(FormatTable1Csv(Table1FromFiles(d.string(), AllTable1Models())), ReadText((d / "table1.csv").string()));
   // And by hand from the run file's error column.
   const auto run = ReadRun((d / "runs/bp.csv").string());
   double sum = 0.0;
@@ -199,7 +208,9 @@ TEST_F(StudyTest, HtmlReportOpensInHeadlessChromium) {
   const fs::path d = Root() / "one";
   std::size_t figures = 0;
   for (const auto& e : fs::directory_iterator(d / "figures")) figures += e.path().extension() == ".svg";
-  ASSERT_EQ(figures, 5u + 4u + 1u + 1u);  // + fig-closed-loop (beyond the paper, studies/beyond.h)
+  // Figs. 5, 6a, 6b, 7, 9; a Fig. 10 per model of Table 1; Fig. 11; the
+  // closed-loop figure (beyond the paper, studies/beyond.h).
+  ASSERT_EQ(figures, 5u + AllTable1Models().size() + 1u + 1u);
   const std::string html = ReadText((d / "report.html").string());
   EXPECT_EQ(html.find("src=\"figures/"), std::string::npos) << "the HTML must embed its figures";
   ScratchDir scratch;
@@ -243,10 +254,11 @@ TEST_F(StudyTest, BestModelHasTheLowestValidationDriveError) {
   ASSERT_EQ(one_.status, 0) << one_.err;
   const auto metrics = nlohmann::json::parse(ReadText((Root() / "one/metrics.json").string()));
   const auto& errors = metrics["best_model_validation_mean_mm"];
-  ASSERT_EQ(errors.size(), 4u) << errors.dump();
+  // Every model of Table 1 is a candidate, softik's too.
+  ASSERT_EQ(errors.size(), AllTable1Models().size()) << errors.dump();
   std::string lowest;
   double lowest_mm = 1e300;
-  for (const char* name : {"bp", "analytical", "inversion-bp", "inversion-analytical"}) {
+  for (const std::string& name : AllTable1Models()) {
     ASSERT_TRUE(errors.contains(name)) << name;
     const double mm = errors[name].get<double>();
     EXPECT_GT(mm, 0.0) << name;
