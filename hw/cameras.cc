@@ -25,8 +25,8 @@ constexpr int kMaxDistortion = 8;
 // OpenCV's FileStorage parsers loop forever on some malformed documents
 // (fuzz_cameras found "%YAML:1.\n-----0\n----\nv"). A cameras file is one
 // YAML document of text, as WriteCameras writes it: anything else (another
-// format, control characters, a second document) is refused before OpenCV
-// reads it.
+// format, control characters, a second document, an indented top level) is
+// refused before OpenCV reads it.
 void CheckCamerasText(const std::string& path, const std::string& text) {
   if (text.rfind("%YAML", 0) != 0) {
     throw FileError(path, 1, 1, "not a cameras file (a YAML document starting with %YAML:1.0)");
@@ -53,6 +53,24 @@ void CheckCamerasText(const std::string& path, const std::string& text) {
       }
     }
     ++col;
+  }
+  // The top level starts at column 1, as WriteCameras writes it: the parser
+  // also loops forever on a document whose first key is indented and a later
+  // line less so (fuzz_cameras found "%YAML:1.0\n   s:1\n1.\n-").
+  std::size_t start = text.find('\n');
+  for (int n = 2; start != std::string::npos && start + 1 < text.size(); ++n) {
+    const std::size_t begin = start + 1;
+    const std::size_t end = std::min(text.find('\n', begin), text.size());
+    const std::size_t first = text.find_first_not_of(" \t\r", begin);
+    const bool blank = first >= end || text[first] == '#';
+    const bool marker = n == 2 && text.compare(begin, 3, "---") == 0;
+    if (!blank && !marker) {
+      if (first != begin) {
+        throw FileError(path, n, 1, "not a cameras file (its top level must start at column 1)");
+      }
+      break;
+    }
+    start = end < text.size() ? end : std::string::npos;
   }
 }
 

@@ -289,7 +289,11 @@ TEST(Cameras, DocumentsOpenCvMightNotFinishAreRefusedFirst) {
       {std::string("%YAML:1.\n----m\n' ,-\n'"), ":2:1: a second YAML document"},
       {std::string("%YAML:1.0\n---\nversion: 1\n...\n"), ":4:1: a second YAML document"},
       {std::string("%YAML:1.0\n---\nversion: 1\0 x\n", 28), ":3:11: not a cameras file (a control character)"},
-      {std::string("{\"camera_a\": 1}"), ":1:1: not a cameras file"}};
+      {std::string("{\"camera_a\": 1}"), ":1:1: not a cameras file"},
+      // Found by fuzz_cameras (seed 3): an indented first key, then a line
+      // less indented, then a sequence item: OpenCV's parser never returns.
+      {std::string("%YAML:1.0 0\n   s\x8d\x8a\x8dr:1\n \n1.\n-"), ":2:1: not a cameras file (its top level"},
+      {std::string("%YAML:1.0\n---\n# c\n\n   s:1\n  1.\n-\n"), ":5:1: not a cameras file (its top level"}};
   for (const auto& [text, why] : cases) {
     WriteText(dir / "bad.yml", text);
     try {
