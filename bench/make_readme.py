@@ -441,6 +441,39 @@ def spline_section(path):
     return lines
 
 
+def kinds_section(path):
+    """bench/kinds' figures: every model kind's true and measured figure-8
+    error and test R^2, rig seeds 1-5."""
+    if not os.path.exists(path):
+        return ["`bench/kinds` has not run (kinds.json missing)."]
+    r = load(path)
+    lines = [
+        "Every kind along the figure-8 on the simulated rig (hysteresis, ripple and camera noise) for each "
+        "rig seed S (build seed S and noise seed S), trained as `softik train` does by default on "
+        "`softik collect grid` (bp-paper: `--recipe paper`; bp-hysteresis on `softik collect excitation "
+        "--steps 1080`; analytical from `softik calibrate` on `softik collect elongation`; learned: "
+        "`softik learn --rounds 3` from bp along the figure-8), driven from vented "
+        f"(`bench/kinds`, softik {r['revision']}; load average before {r['load_before']}, after "
+        f"{r['load_after']}). Mean over the seeds, [lowest–highest seed]. Test R^2: `softik evaluate` "
+        "on the grid's paper-split test rows, each row predicted alone (for bp-hysteresis, from vented, "
+        "which is not the history the grid's rows had).",
+        "",
+        "| kind | true mean, mm | measured mean, mm | test R^2 | waypoints not ok |",
+        "|---|---|---|---|---|",
+    ]
+    for row in r["rows"]:
+        s = row["seeds"]
+        t = [x["true_mean_mm"] for x in s]
+        m = [x["mean_mm"] for x in s]
+        q = [x["test_r2"] for x in s if x["test_r2"] is not None]
+        r2 = (f"{sum(q) / len(q):.5f} [{min(q):.5f}–{max(q):.5f}]" if len(q) == len(s)
+              else "n/a (trains on every grid row)")
+        lines.append(f"| {row['kind']} | {sum(t) / len(t):.3f} [{min(t):.3f}–{max(t):.3f}] | "
+                     f"{sum(m) / len(m):.3f} [{min(m):.3f}–{max(m):.3f}] | {r2} | "
+                     f"{sum(x['not_ok'] for x in s)} |")
+    return lines
+
+
 def closed_loop_section(path):
     """bench/closed-loop's figures: closed-loop drives' true error by tip
     measurements per correction, against open-loop BP, rig seeds 1-5."""
@@ -605,6 +638,10 @@ def main():
     out.append("## Training recipes")
     out.append("")
     out.extend(recipe_section(os.path.join(results, "recipe_r2.json")))
+    out.append("")
+    out.append("## Every model kind")
+    out.append("")
+    out.extend(kinds_section(os.path.join(results, "kinds.json")))
     out.append("")
     out.append("## The spline inversion")
     out.append("")
