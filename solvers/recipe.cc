@@ -167,6 +167,39 @@ std::vector<bool> ValidationRows(std::size_t rows, const std::vector<std::size_t
   return mask;
 }
 
+namespace {
+
+// What the recipe did, as TrainingSummary reports it: the final training's
+// iterations and losses, every candidate's iterations in the total.
+void FillRecipeSummary(const TrainerOptions& base, const SoftikRecipe& recipe, const TrainingRun& final_run,
+                       const std::vector<RecipeCandidate>& candidates, std::size_t best, std::size_t n_rows,
+                       std::chrono::steady_clock::time_point start, TrainingSummary* summary) {
+  int total = final_run.iterations;
+  for (const RecipeCandidate& c : candidates) total += c.iterations;
+  summary->solver = std::string(ToString(base.solver));
+  if (base.solver == TrainerKind::kGradientDescent) {
+    summary->solver += std::string("-") + std::string(ToString(base.gd_mode));
+  }
+  summary->hidden = base.hidden;
+  summary->num_parameters = BpNumParameters(base.hidden);
+  summary->num_rows = static_cast<int>(n_rows);
+  summary->iterations = final_run.iterations;
+  summary->total_iterations = total;
+  summary->loss_history = final_run.loss_history;
+  summary->initial_mse = final_run.initial_mse;
+  summary->final_mse = final_run.final_mse;
+  summary->termination = recipe.refit ? "softik recipe: " + std::to_string(final_run.iterations) +
+                                            " iterations chosen by early stopping"
+                                      : final_run.termination;
+  summary->goal_reached = final_run.goal_reached;
+  summary->restarts = static_cast<int>(candidates.size());
+  summary->best_restart = static_cast<int>(best);
+  summary->restarts_reaching_goal = 0;
+  summary->seconds = Seconds(start);
+}
+
+}  // namespace
+
 BpNetwork TrainBpNetworkRecipe(const std::vector<Vec3>& inputs, const std::vector<Vec3>& outputs,
                                const std::vector<std::size_t>* groups, const SoftikRecipe& recipe,
                                const TrainerOptions& base, TrainingSummary* summary,
@@ -266,28 +299,7 @@ BpNetwork TrainBpNetworkRecipe(const std::vector<Vec3>& inputs, const std::vecto
     choice->candidates = candidates;
   }
   if (summary != nullptr) {
-    int total = final_run.iterations;
-    for (const RecipeCandidate& c : candidates) total += c.iterations;
-    summary->solver = std::string(ToString(base.solver));
-    if (base.solver == TrainerKind::kGradientDescent) {
-      summary->solver += std::string("-") + std::string(ToString(base.gd_mode));
-    }
-    summary->hidden = base.hidden;
-    summary->num_parameters = BpNumParameters(base.hidden);
-    summary->num_rows = static_cast<int>(n_rows);
-    summary->iterations = final_run.iterations;
-    summary->total_iterations = total;
-    summary->loss_history = final_run.loss_history;
-    summary->initial_mse = final_run.initial_mse;
-    summary->final_mse = final_run.final_mse;
-    summary->termination = recipe.refit ? "softik recipe: " + std::to_string(final_run.iterations) +
-                                              " iterations chosen by early stopping"
-                                        : final_run.termination;
-    summary->goal_reached = final_run.goal_reached;
-    summary->restarts = static_cast<int>(n);
-    summary->best_restart = static_cast<int>(best);
-    summary->restarts_reaching_goal = 0;
-    summary->seconds = Seconds(start);
+    FillRecipeSummary(base, recipe, final_run, candidates, best, n_rows, start, summary);
   }
   return network;
 }

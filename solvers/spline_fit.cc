@@ -158,6 +158,26 @@ bool SplineFitOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// An input Error unless the points vary every chamber and are at least 8.
+void RequireSpread(const std::vector<Point>& points) {
+  for (int k = 0; k < 3; ++k) {
+    std::set<double> levels;
+    for (const Point& p : points) levels.insert(p.pressures_kpa[k]);
+    if (levels.size() < 2) {
+      throw InputError("spline: chamber " + std::to_string(k + 1) + " has one commanded level only; the samples "
+                       "cannot determine a spline (a grid or scattered pressures varying every chamber)");
+    }
+  }
+  if (points.size() < 8) {
+    throw InputError("spline: " + std::to_string(points.size()) +
+                     " distinct commanded pressures; at least 8 are needed");
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<SplineForwardModel> FitSplineForward(const std::vector<SampleRow>& rows,
                                                      const PressureLimits& limits,
                                                      const SplineFitOptions& options, SplineFitReport* report) {
@@ -214,18 +234,7 @@ std::unique_ptr<SplineForwardModel> FitSplineForward(const std::vector<SampleRow
     p.total_sum += r.tip_mm;
     ++p.total;
   }
-  for (int k = 0; k < 3; ++k) {
-    std::set<double> levels;
-    for (const Point& p : points) levels.insert(p.pressures_kpa[k]);
-    if (levels.size() < 2) {
-      throw InputError("spline: chamber " + std::to_string(k + 1) + " has one commanded level only; the samples "
-                       "cannot determine a spline (a grid or scattered pressures varying every chamber)");
-    }
-  }
-  if (points.size() < 8) {
-    throw InputError("spline: " + std::to_string(points.size()) +
-                     " distinct commanded pressures; at least 8 are needed");
-  }
+  RequireSpread(points);
   box.intervals = options.intervals != 0 ? options.intervals : DefaultIntervals(points);
   for (Point& p : points) FillBasis(box, &p);
   const int size = box.coefficients();
