@@ -86,21 +86,13 @@ CalibrationOptions::Loss ParseLoss(const std::string& text, const std::string& w
   throw InputError(what + ": expected none, huber or cauchy, got '" + text + "'");
 }
 
-CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
-                                      const std::vector<double>& lengths_mm,
-                                      const CalibrationOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError(why);
-  if (pressures_kpa.size() != lengths_mm.size()) {
-    throw InputError("calibration: pressures and lengths differ in number");
-  }
+namespace {
+
+// The rows' problems as an input Error (a bad row, too few distinct
+// pressures, lengths that cannot identify the parameters); returns the lowest pressure.
+double CheckRows(const std::vector<double>& pressures_kpa, const std::vector<double>& lengths_mm,
+                 const CalibrationOptions& options) {
   const int n = static_cast<int>(lengths_mm.size());
-  const int n_params = options.fit_l0 ? 2 : 1;
-  if (n < n_params + 1) {
-    throw InputError("calibration: needs at least " + std::to_string(n_params + 1) +
-                     " rows, got " + std::to_string(n));
-  }
   double p_min = std::numeric_limits<double>::infinity(), p_max = -p_min;
   double l_min = p_min, l_max = -p_min;
   for (int i = 0; i < n; ++i) {
@@ -129,6 +121,13 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
                      "that stretch the chambers");
   }
 
+  return p_min;
+}
+
+// The fit's start (*k, *l0).
+void StartValues(const std::vector<double>& pressures_kpa, const std::vector<double>& lengths_mm,
+                 const CalibrationOptions& options, double p_min, double* k_out, double* l0_out) {
+  const int n = static_cast<int>(lengths_mm.size());
   // Start: l0 from the rows at the lowest pressure, extrapolated to 0 kPa with
   // the geometry's k; k by linear least squares in 1/k for that l0.
   double l0 = options.geometry.l0_mm;
@@ -159,6 +158,31 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
     if (!std::isfinite(k)) k = options.geometry.k_per_mpa;
     k = std::clamp(k, options.k_min_per_mpa * 1.000001, options.k_max_per_mpa * 0.999999);
   }
+
+  *k_out = k;
+  *l0_out = l0;
+}
+
+}  // namespace
+
+CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
+                                      const std::vector<double>& lengths_mm,
+                                      const CalibrationOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  if (pressures_kpa.size() != lengths_mm.size()) {
+    throw InputError("calibration: pressures and lengths differ in number");
+  }
+  const int n = static_cast<int>(lengths_mm.size());
+  const int n_params = options.fit_l0 ? 2 : 1;
+  if (n < n_params + 1) {
+    throw InputError("calibration: needs at least " + std::to_string(n_params + 1) +
+                     " rows, got " + std::to_string(n));
+  }
+  const double p_min = CheckRows(pressures_kpa, lengths_mm, options);
+  double k = 0.0, l0 = 0.0;
+  StartValues(pressures_kpa, lengths_mm, options, p_min, &k, &l0);
 
   double k_param = k, l0_param = l0;
   ceres::Problem problem;
