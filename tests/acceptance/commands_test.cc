@@ -17,7 +17,7 @@ TEST(AcceptanceCommands, HelpListsTheContractsSubcommandsAndDefaults) {
   auto r = RunSoftik("--help", dir.path());
   EXPECT_RUN_OK(r);
   for (const char* c : {"collect", "calibrate", "train", "predict", "evaluate", "trajectory", "drive",
-                        "sweep", "study"}) {
+                        "sweep", "study", "learn"}) {
     EXPECT_TRUE(std::regex_search(r.out, std::regex(std::string("\\n\\s+") + c + "\\s"))) << c;
   }
   // Defaults CLI.md lists that the cheap runs below do not exercise.
