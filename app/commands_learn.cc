@@ -69,6 +69,15 @@ TrainArgs ArgsFromModel(const LoadedModel& m, const std::string& path) {
   if (!opts.is_object()) throw InputError(path + ": the provenance's options are not an object");
   using T = nlohmann::json::value_t;
   TrainArgs a;
+  if (kind == "inversion") {
+    // The forward model first: only a BP forward network learns from driven
+    // samples (the spline needs a grid, the analytical model an elongation run).
+    a.forward = Option(opts, "forward", T::string, path, true)->get<std::string>();
+    if (a.forward != "bp") {
+      throw InputError("learn: an inversion of the " + a.forward + " forward model does not learn from " +
+                       "driven samples (" + path + "; only --forward bp does)");
+    }
+  }
   a.model = kind;
   a.split = "all";
   a.seed = m.provenance.seed;
@@ -87,11 +96,6 @@ TrainArgs ArgsFromModel(const LoadedModel& m, const std::string& path) {
   }
   if (kind == "ensemble") a.members = Option(opts, "members", T::number_float, path, true)->get<int>();
   if (kind == "inversion") {
-    a.forward = Option(opts, "forward", T::string, path, true)->get<std::string>();
-    if (a.forward != "bp") {
-      throw InputError("learn: an inversion of the " + a.forward + " forward model does not learn from " +
-                       "driven samples (" + path + "; only --forward bp does)");
-    }
     if (const auto* inv = Option(opts, "inversion", T::object, path, false)) {
       if (const auto* tol = Option(*inv, "tolerance_mm", T::number_float, path, false)) {
         a.tolerance_mm = tol->get<double>();

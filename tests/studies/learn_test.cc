@@ -94,6 +94,13 @@ TEST(Learn, RefusesWhatCannotLearnAndLeavesNothingHalfWritten) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("does not learn"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "A"));
+  // An inversion of a forward model that cannot take driven samples.
+  r = RunSoftik("train --data grid.csv --model inversion --forward spline --out sp.json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = RunSoftik("learn --model sp.json --data grid.csv --targets f8.csv --rounds 1 --out S", dir.path());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("does not learn"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "S"));
   // Out-of-range rounds: a usage error.
   r = RunSoftik("learn --model bp.json --data grid.csv --targets f8.csv --rounds 0 --out B", dir.path());
   EXPECT_EQ(r.status, 2);
