@@ -196,9 +196,10 @@ void HysteresisModel::SaveBody(nlohmann::json* body) const {
 
 namespace {
 
-std::vector<double> Numbers(const nlohmann::json& j, const char* key, const std::string& path) {
-  const auto& a = JsonMember(j, key, path);
-  if (!a.is_array()) throw ModelFileError(path, j, key, "must be an array of numbers");
+// The finite numbers of the array `a` (a member `key` of `parent`).
+std::vector<double> NumbersOf(const nlohmann::json& a, const nlohmann::json& parent, const char* key,
+                              const std::string& path) {
+  if (!a.is_array()) throw ModelFileError(path, parent, key, "must be an array of numbers");
   std::vector<double> out;
   for (const auto& x : a) {
     if (!x.is_number() || !std::isfinite(x.get<double>())) {
@@ -209,20 +210,16 @@ std::vector<double> Numbers(const nlohmann::json& j, const char* key, const std:
   return out;
 }
 
+std::vector<double> Numbers(const nlohmann::json& j, const char* key, const std::string& path) {
+  return NumbersOf(JsonMember(j, key, path), j, key, path);
+}
+
 PlayOperators ReadPlay(const nlohmann::json& play, const std::string& path) {
   PlayOperators p;
   p.widths_kpa = Numbers(play, "widths_kpa", path);
   const auto& w = JsonMember(play, "weights", path);
   if (!w.is_array() || w.size() != 3) throw ModelFileError(path, play, "weights", "must be 3 arrays, one per chamber");
-  for (std::size_t i = 0; i < 3; ++i) {
-    if (!w[i].is_array()) throw ModelFileError(path, w[i], nullptr, "must be an array of numbers");
-    for (const auto& x : w[i]) {
-      if (!x.is_number() || !std::isfinite(x.get<double>())) {
-        throw ModelFileError(path, x, nullptr, "must be a finite number");
-      }
-      p.weights[i].push_back(x.get<double>());
-    }
-  }
+  for (std::size_t i = 0; i < 3; ++i) p.weights[i] = NumbersOf(w[i], w, nullptr, path);
   const std::vector<double> c = Numbers(play, "intercept_kpa", path);
   if (c.size() != 3) throw ModelFileError(path, play, "intercept_kpa", "must be an array of 3 numbers");
   p.intercept_kpa = Vec3(c[0], c[1], c[2]);

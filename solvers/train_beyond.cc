@@ -302,8 +302,11 @@ PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& 
   std::size_t n_used = 0;
   for (int i = 0; i < 3; ++i) {
     std::vector<double> z(nw, limits.safe_kpa());
-    std::vector<Eigen::VectorXd> features;
-    std::vector<double> targets;
+    const auto fitted = static_cast<Eigen::Index>(std::count(use.begin(), use.end(), true));
+    if (fitted == 0) throw InputError("play operators: no rows to fit");
+    Eigen::MatrixXd design(fitted, static_cast<Eigen::Index>(nw + 1));
+    Eigen::VectorXd measured(fitted);
+    Eigen::Index row = 0;
     Eigen::VectorXd f(static_cast<Eigen::Index>(nw + 1));
     for (std::size_t n = 0; n < file.rows.size(); ++n) {
       const SampleRow& r = file.rows[n];
@@ -316,22 +319,15 @@ PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& 
       }
       if (!use[n]) continue;
       const double m = (*r.measured_kpa)[i];
-      features.push_back(f);
-      targets.push_back(m);
+      design.row(row) = f.transpose();
+      measured[row++] = m;
       ss_plain += (m - x) * (m - x);
-    }
-    if (targets.empty()) throw InputError("play operators: no rows to fit");
-    Eigen::MatrixXd design(static_cast<Eigen::Index>(targets.size()), static_cast<Eigen::Index>(nw + 1));
-    Eigen::VectorXd measured(static_cast<Eigen::Index>(targets.size()));
-    for (std::size_t n = 0; n < targets.size(); ++n) {
-      design.row(static_cast<Eigen::Index>(n)) = features[n].transpose();
-      measured[static_cast<Eigen::Index>(n)] = targets[n];
     }
     const Eigen::VectorXd theta = NonNegativeLeastSquares(design, measured);
     play.intercept_kpa[i] = theta[0];
     play.weights[static_cast<std::size_t>(i)].assign(theta.data() + 1, theta.data() + theta.size());
     ss += (measured - design * theta).squaredNorm();
-    n_used = targets.size();
+    n_used = static_cast<std::size_t>(fitted);
   }
   if (rms_kpa != nullptr) *rms_kpa = std::sqrt(ss / (3.0 * static_cast<double>(n_used)));
   if (plain_rms_kpa != nullptr) *plain_rms_kpa = std::sqrt(ss_plain / (3.0 * static_cast<double>(n_used)));

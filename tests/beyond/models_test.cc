@@ -75,6 +75,23 @@ double MeanError(const std::vector<RunRow>& run) {
   return s / run.size();
 }
 
+// `file` in `dir` with its member `key` renamed is refused by LoadModel with
+// an input Error naming the file.
+void ExpectRefusedWithout(const testing::ScratchDir& dir, const std::string& file, const std::string& key) {
+  std::string text = testing::ReadText(dir / file);
+  const std::string quoted = "\"" + key + "\"";
+  ASSERT_NE(text.find(quoted), std::string::npos) << key;
+  text.replace(text.find(quoted), quoted.size(), "\"" + std::string(key.size(), 'x') + "\"");
+  testing::WriteText(dir / "bad.json", text);
+  try {
+    LoadModel(dir / "bad.json");
+    ADD_FAILURE() << "a " << file << " without '" << key << "' loaded";
+  } catch (const Error& err) {
+    EXPECT_EQ(err.kind(), ErrorKind::kInput);
+    EXPECT_NE(std::string(err.what()).find("bad.json"), std::string::npos) << err.what();
+  }
+}
+
 TEST(HysteresisModel, PredictRawFromUsesHistory) {
   const HysteresisModel m(ConstantNetwork(Vec3(100, 80, 60)), Vec3(3, 3, 3), 1.0, PressureLimits{});
   const Vec3 t(0, 0, 210);
@@ -261,16 +278,7 @@ TEST(HysteresisModel, ThePlayFormDrivesCloserThanThePlainNetworkAndRoundTrips) {
   const LoadedModel back = LoadModel(dir / "p.json");
   const auto x = model->PredictPath(path), y = back.model->PredictPath(path);
   for (std::size_t i = 0; i < path.size(); ++i) EXPECT_EQ(x[i].pressures_kpa, y[i].pressures_kpa);
-  std::string text = testing::ReadText(dir / "p.json");
-  text.replace(text.find("\"widths_kpa\""), 12, "\"widths_xxx\"");
-  testing::WriteText(dir / "bad.json", text);
-  try {
-    LoadModel(dir / "bad.json");
-    FAIL() << "no error";
-  } catch (const Error& err) {
-    EXPECT_EQ(err.kind(), ErrorKind::kInput);
-    EXPECT_NE(std::string(err.what()).find("bad.json"), std::string::npos);
-  }
+  ExpectRefusedWithout(dir, "p.json", "widths_kpa");
 }
 
 TEST(Ensemble, UncertaintyGrowsOffTheTrainingData) {
@@ -345,16 +353,7 @@ TEST(BeyondModels, FilesRoundTrip) {
     EXPECT_EQ(c[i].pressures_kpa, d[i].pressures_kpa);
   }
   // A malformed body is refused with an input Error naming the file.
-  std::string text = testing::ReadText(dir / "h.json");
-  text.replace(text.find("\"delta_kpa\""), 11, "\"delta_xxx\"");
-  testing::WriteText(dir / "bad.json", text);
-  try {
-    LoadModel(dir / "bad.json");
-    FAIL() << "no error";
-  } catch (const Error& err) {
-    EXPECT_EQ(err.kind(), ErrorKind::kInput);
-    EXPECT_NE(std::string(err.what()).find("bad.json"), std::string::npos);
-  }
+  ExpectRefusedWithout(dir, "h.json", "delta_kpa");
 }
 
 TEST(GlobalInit, SearchThenLmReachesALoss) {
