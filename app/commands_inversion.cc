@@ -41,18 +41,6 @@ double ForwardRmsMm(const ForwardModel& forward, const Pairs& pairs) {
   return std::sqrt(ss / pairs.size());
 }
 
-// The sample rows whose commanded pressures are those of `pairs` (the rows
-// averaged into them).
-std::vector<SampleRow> RowsOf(const SampleFile& samples, const Pairs& pairs) {
-  std::set<std::array<double, 3>> keep;
-  for (const Vec3& p : pairs.pressures_kpa) keep.insert({p[0], p[1], p[2]});
-  std::vector<SampleRow> out;
-  for (const SampleRow& r : samples.rows) {
-    if (keep.count({r.pressures_kpa[0], r.pressures_kpa[1], r.pressures_kpa[2]}) != 0) out.push_back(r);
-  }
-  return out;
-}
-
 }  // namespace
 
 TrainOutcome TrainInversion(const TrainArgs& args) {
@@ -113,7 +101,7 @@ TrainOutcome TrainInversion(const TrainArgs& args) {
     SplineFitOptions so;
     so.threads = args.threads;
     SplineFitReport report;
-    const std::vector<SampleRow> rows = RowsOf(samples, train);
+    const std::vector<SampleRow> rows = SelectRows(samples, RowsOf(samples, train));
     forward = WithProgress("fit", [&]() -> std::unique_ptr<ForwardModel> {
       return FitSplineForward(rows, limits, so, &report);
     });

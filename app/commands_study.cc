@@ -407,8 +407,11 @@ void RegisterStudy(CLI::App& app) {
   paper->add_option("--gnuplot", o.gnuplot, "gnuplot executable")->capture_default_str();
   paper->add_flag("--no-pointer", a->no_pointer,
                   "do not record this study as the one `softik drive --model best` uses");
-  paper->callback([a] {
+  paper->callback([a, paper] {
     PaperStudyOptions& o = a->options;
+    // Recorded data and no rig named: nothing is driven (offline estimates).
+    o.offline = !o.samples_path.empty() && paper->count("--rig") == 0 && paper->count("--rig-config") == 0 &&
+                paper->count("--cameras") == 0;
     if (a->quick) o.MakeQuick();
     if (a->repeats >= 0) o.hidden.repeats = a->repeats;
     if (a->from >= 0) o.hidden.from = a->from;
@@ -422,7 +425,9 @@ void RegisterStudy(CLI::App& app) {
     o.rig = MakeRigOptions(a->rig, o.seed);
     o.pointer_path = a->no_pointer ? "" : DefaultPointerPath();
     const PaperStudyResult r = RunPaperStudy(o);
-    std::cout << "Table 1 (position error along the figure-8; test-row pressure accuracy):\n";
+    for (const std::string& w : r.warnings) std::cerr << "softik: warning: " << w << "\n";
+    std::cout << (r.offline ? "Table 1, offline estimates through a surrogate fitted to --data (no rig was driven):\n"
+                            : "Table 1 (position error along the figure-8; test-row pressure accuracy):\n");
     std::cout << "  model                  mean_mm  max_mm  std_mm  %length  MAPE%  maxAPE%  R^2\n";
     for (const auto& row : r.table1) {
       char line[256];

@@ -132,6 +132,25 @@ Pairs Subset(const Pairs& pairs, const std::vector<std::size_t>& indices) {
   return out;
 }
 
+std::vector<bool> RowsOf(const SampleFile& file, const Pairs& pairs) {
+  std::set<std::array<double, 3>> commands;
+  for (const Vec3& p : pairs.pressures_kpa) commands.insert({p[0], p[1], p[2]});
+  std::vector<bool> rows(file.rows.size());
+  for (std::size_t n = 0; n < rows.size(); ++n) {
+    const Vec3& p = file.rows[n].pressures_kpa;
+    rows[n] = commands.count({p[0], p[1], p[2]}) != 0;
+  }
+  return rows;
+}
+
+std::vector<SampleRow> SelectRows(const SampleFile& file, const std::vector<bool>& use) {
+  std::vector<SampleRow> out;
+  for (std::size_t n = 0; n < file.rows.size() && n < use.size(); ++n) {
+    if (use[n]) out.push_back(file.rows[n]);
+  }
+  return out;
+}
+
 SplitKind ParseSplit(std::string_view text, std::string_view what) {
   if (text == "paper") return SplitKind::kPaper;
   if (text == "all") return SplitKind::kAll;

@@ -60,6 +60,11 @@ struct Pairs {
 Pairs AverageRepetitions(const SampleFile& file);
 // The pairs at `indices`, in that order.
 Pairs Subset(const Pairs& pairs, const std::vector<std::size_t>& indices);
+// Which rows of `file` were averaged into `pairs`: rows[n] is true when row
+// n's commanded pressures are those of one of the pairs.
+std::vector<bool> RowsOf(const SampleFile& file, const Pairs& pairs);
+// The rows n of `file` with use[n] true, in order.
+std::vector<SampleRow> SelectRows(const SampleFile& file, const std::vector<bool>& use);
 
 enum class SplitKind {
   kPaper,  // distinct p1 levels sorted; the 1st, 3rd, ... train, the 2nd, 4th, ... test

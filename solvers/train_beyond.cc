@@ -289,6 +289,12 @@ Eigen::VectorXd NonNegativeLeastSquares(const Eigen::MatrixXd& f, const Eigen::V
 
 PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& use,
                                const PressureLimits& limits, double* rms_kpa, double* plain_rms_kpa) {
+  return FitPlayOperators(file, use, limits, PlayWidthGrid(limits), rms_kpa, plain_rms_kpa);
+}
+
+PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& use,
+                               const PressureLimits& limits, const std::vector<double>& widths_kpa,
+                               double* rms_kpa, double* plain_rms_kpa) {
   if (use.size() != file.rows.size()) throw InputError("play operators: one use flag per row");
   for (const SampleRow& r : file.rows) {
     if (!r.measured_kpa) {
@@ -296,7 +302,7 @@ PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& 
     }
   }
   PlayOperators play;
-  play.widths_kpa = PlayWidthGrid(limits);
+  play.widths_kpa = widths_kpa;
   const std::size_t nw = play.widths_kpa.size();
   double ss = 0.0, ss_plain = 0.0;
   std::size_t n_used = 0;

@@ -118,6 +118,10 @@ std::vector<double> PlayWidthGrid(const PressureLimits& limits);
 // commanded on the fitted rows; `rms_kpa`: what is left after the fit.
 PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& use,
                                const PressureLimits& limits, double* rms_kpa, double* plain_rms_kpa);
+// The same on the half-widths `widths_kpa` (at most 32, each >= 0).
+PlayOperators FitPlayOperators(const SampleFile& file, const std::vector<bool>& use,
+                               const PressureLimits& limits, const std::vector<double>& widths_kpa,
+                               double* rms_kpa, double* plain_rms_kpa);
 
 // The play form: the operators as above, and the network tip -> measured
 // pressures trained with `trainer` on the rows with use[n] true.

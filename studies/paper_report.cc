@@ -39,12 +39,15 @@ bool HasTruth(const std::vector<Table1Row>& table1) {
   });
 }
 
-// Table 1 of this study; with the noise-free columns when every row has them.
+// Table 1 of this study; with the noise-free columns when every row has them,
+// and an offline study's test tip columns.
 ReportTable Table1Table(const std::vector<Table1Row>& table1, bool truth) {
+  const bool test = !table1.empty() && table1.front().test_position.has_value();
   ReportTable t;
   t.header = {"model",    "mean (mm)",   "max (mm)", "std (mm)", "mean (% of length)",
               "MAPE (%)", "max APE (%)", "R^2"};
   if (truth) t.header.insert(t.header.begin() + 4, {"true mean (mm)", "true max (mm)"});
+  if (test) t.header.insert(t.header.end(), {"test tip mean (mm)", "test tip max (mm)"});
   for (const auto& r : table1) {
     std::vector<std::string> cells = {r.model,
                                       Fixed(r.position.mean_mm, 2),
@@ -57,6 +60,9 @@ ReportTable Table1Table(const std::vector<Table1Row>& table1, bool truth) {
     if (truth) {
       cells.insert(cells.begin() + 4,
                    {Fixed(r.true_position->mean_mm, 2), Fixed(r.true_position->max_mm, 2)});
+    }
+    if (test && r.test_position) {
+      cells.insert(cells.end(), {Fixed(r.test_position->mean_mm, 2), Fixed(r.test_position->max_mm, 2)});
     }
     t.rows.push_back(std::move(cells));
   }
@@ -81,9 +87,17 @@ ReportTable PaperTable() {
 ReportSection SummarySection(const PaperStudy& s) {
   ReportSection sec;
   sec.title = "Summary";
-  sec.Paragraph("Every model was driven open loop along a " +
-                std::to_string(s.figure8.targets_mm.size()) + "-waypoint figure-8 on the rig `" +
-                s.rig->Describe() + "`; data " + s.data_source + ".");
+  if (s.options.offline) {
+    sec.Paragraph("**Offline estimates: no rig was driven.** Every model's pressures along a " +
+                  std::to_string(s.figure8.targets_mm.size()) + "-waypoint figure-8 were taken through `" +
+                  s.rig->Describe() + "`, a forward surrogate fitted to the recorded data (see \"Offline "
+                  "estimates\" below); data " + s.data_source + ".");
+  } else {
+    sec.Paragraph("Every model was driven open loop along a " +
+                  std::to_string(s.figure8.targets_mm.size()) + "-waypoint figure-8 on the rig `" +
+                  s.rig->Describe() + "`; data " + s.data_source + ".");
+  }
+  if (!s.rig_note.empty()) sec.Paragraph(s.rig_note);
   sec.Paragraph(std::string("The BP network (3-") + std::to_string(s.hidden_choice.hidden) +
                 "-3, " + s.hidden_choice.trainer +
                 " trainer, chosen on validation rows) reached a mean position error of " +
@@ -355,6 +369,7 @@ void WriteReport(const PaperStudy& s) {
   report.figures = s.figures;
   report.table1 = s.table1;
   report.sections.push_back(SummarySection(s));
+  if (s.options.offline) report.sections.push_back(OfflineSection(s));
   report.sections.push_back(DrivesSection(s));
   report.sections.push_back(ChoosingSection(s));
   report.sections.push_back(PressureSection(s));
@@ -365,6 +380,7 @@ void WriteReport(const PaperStudy& s) {
   report.sections.push_back(ProvenanceSection(s, options, &report.metrics));
   report.metrics["options"] = options;
   AddMetrics(s, &report.metrics);
+  if (s.options.offline) AddOfflineMetrics(s, &report.metrics);
   for (const std::string& format : ReporterFormats()) {
     const auto reporter = MakeReporter(format);
     WriteFileAtomic(s.Work(reporter->file_name()), reporter->Render(report));

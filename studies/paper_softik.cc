@@ -3,8 +3,6 @@
 // rows; the study drives them like the paper's and chooses best.json among
 // all of them on the validation rows.
 #include <algorithm>
-#include <array>
-#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -26,19 +24,6 @@ const std::vector<std::string>& SoftikTable1Models() {
 
 namespace paper_study {
 namespace {
-
-using Command = std::array<double, 3>;
-
-Command CommandOf(const Vec3& p) { return {p[0], p[1], p[2]}; }
-
-// Which samples rows were averaged into the fit pairs (their commands).
-std::vector<bool> FitRows(const PaperStudy& s) {
-  std::set<Command> fit;
-  for (const Vec3& p : s.data.fit.pressures_kpa) fit.insert(CommandOf(p));
-  std::vector<bool> use(s.samples.rows.size());
-  for (std::size_t n = 0; n < use.size(); ++n) use[n] = fit.count(CommandOf(s.samples.rows[n].pressures_kpa)) != 0;
-  return use;
-}
 
 std::unique_ptr<InverseModel> TrainHysteresis(PaperStudy& s, const std::vector<bool>& use) {
   const std::vector<SampleRow>& rows = s.samples.rows;
@@ -73,17 +58,14 @@ void TrainSoftikModels(PaperStudy& s) {
       s.limits);
   m.options = ChosenOptions(base, m.choice);
 
-  const std::vector<bool> use = FitRows(s);
+  const std::vector<bool> use = RowsOf(s.samples, s.data.fit);
   m.hysteresis = TrainHysteresis(s, use);
 
   EnsembleOptions eo;
   eo.num_threads = s.options.threads;
   m.ensemble = TrainEnsemble(fit, eo, m.options, s.limits, nullptr);
 
-  std::vector<SampleRow> rows;
-  for (std::size_t n = 0; n < use.size(); ++n) {
-    if (use[n]) rows.push_back(s.samples.rows[n]);
-  }
+  const std::vector<SampleRow> rows = SelectRows(s.samples, use);
   SplineFitOptions so;
   so.threads = s.options.threads;
   SplineFitReport report;

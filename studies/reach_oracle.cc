@@ -2,6 +2,7 @@
 
 #include "hw/sim_rig.h"
 #include "models/analytical_model.h"
+#include "studies/surrogate_rig.h"
 
 namespace softik {
 
@@ -11,6 +12,10 @@ ReachOracle MakeReachOracle(Rig* rig, const AnalyticalParameters* analytical) {
     oracle.source = ReachOracleSource::kSimulatedRig;
     oracle.tip = [sim](const Vec3& p) { return sim->EquilibriumTip(p); };
     oracle.name = "the simulated rig's noise-free, history-free equilibrium";
+  } else if (auto* surrogate = dynamic_cast<SurrogateRig*>(rig); surrogate != nullptr) {
+    oracle.source = ReachOracleSource::kSurrogate;
+    oracle.tip = [surrogate](const Vec3& p) { return surrogate->SteadyTip(p); };
+    oracle.name = "the offline surrogate's history-free tip, fitted to the recorded samples";
   } else if (analytical != nullptr) {
     const AnalyticalParameters params = *analytical;
     oracle.source = ReachOracleSource::kAnalytical;

@@ -1,6 +1,7 @@
 // The model a trajectory's reachability is checked on (studies/reach.h,
 // studies/figure8.h): the simulated rig's own noise-free, history-free
-// equilibrium when the rig is the simulated one, else the calibrated
+// equilibrium when the rig is the simulated one, the surrogate's history-free
+// tip when it is a study's offline surrogate (studies/surrogate_rig.h), else the calibrated
 // analytical forward model when its parameters are given, else none.
 //
 //   const ReachOracle oracle = MakeReachOracle(rig.get(), &calibrated);
@@ -17,7 +18,7 @@ namespace softik {
 
 struct AnalyticalParameters;
 
-enum class ReachOracleSource { kNone, kSimulatedRig, kAnalytical };
+enum class ReachOracleSource { kNone, kSimulatedRig, kSurrogate, kAnalytical };
 
 struct ReachOracle {
   ReachOracleSource source = ReachOracleSource::kNone;

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -80,18 +82,8 @@ void ReadOrCollect(PaperStudy& s) {
   s.data_source = "collected by this study on the rig `" + rig->Describe() + "`";
 }
 
-void Collect(PaperStudy& s) {
+void MakeDriveRig(PaperStudy& s) {
   const PaperStudyOptions& options = s.options;
-  s.limits = options.rig.limits;
-  ReadOrCollect(s);
-  if (!options.rig.config_path.empty()) {
-    s.inputs.push_back({"rig config (--rig-config)", options.rig.config_path,
-                        Sha256OfFile(options.rig.config_path)});
-  }
-  if (!options.rig.cameras_path.empty()) {
-    s.inputs.push_back(
-        {"cameras (--cameras)", options.rig.cameras_path, Sha256OfFile(options.rig.cameras_path)});
-  }
   // The drives get a rig of their own (the same build, a noise stream
   // seeded apart), so they do not depend on what collection did before:
   // the study on given files drives exactly as the one that collected them.
@@ -110,6 +102,92 @@ void Collect(PaperStudy& s) {
                        options.rig.limits.ToString());
     }
   }
+}
+
+// The `key=value` words of a rig's one-line description.
+std::map<std::string, std::string> DescriptionWords(const std::string& line) {
+  std::map<std::string, std::string> words;
+  std::istringstream in(line);
+  for (std::string w; in >> w;) {
+    if (const auto eq = w.find('='); eq != std::string::npos) words[w.substr(0, eq)] = w.substr(eq + 1);
+  }
+  return words;
+}
+
+// The samples' provenance line "source: ..." (hw/collect writes the rig's
+// Describe()), or "".
+std::string SourceOf(const SampleFile& f) {
+  for (const std::string& c : f.comments) {
+    const std::size_t at = c.find("source: ");
+    if (at != std::string::npos && c.find_first_not_of(' ') == at) return c.substr(at + 8);
+  }
+  return "";
+}
+
+// --data with a rig: the drives stand for the data's actuator. On the
+// simulated rig that holds when the samples' provenance names the same
+// build and configuration (the noise seed aside); otherwise a warning.
+void NoteDataRig(PaperStudy& s) {
+  const std::string rig = s.rig->Describe();
+  const std::string source = SourceOf(s.samples);
+  s.rig_note = "The models were driven on the rig `" + rig +
+               "`, taken to be the actuator the recorded data came from";
+  const bool sim_rig = rig.rfind("sim ", 0) == 0, sim_data = source.rfind("sim ", 0) == 0;
+  if (sim_rig && sim_data) {
+    auto a = DescriptionWords(rig), b = DescriptionWords(source);
+    const bool same = a["build_seed"] == b["build_seed"] && a["ideal"] == b["ideal"] &&
+                      a["config_sha256"] == b["config_sha256"];
+    if (same) {
+      s.rig_note += ": the samples' provenance (`" + source + "`) shows the same simulated build and configuration.";
+      return;
+    }
+  } else if (!sim_rig && !sim_data) {
+    s.rig_note += source.empty() ? " (the samples state no source)." : " (the samples' source: `" + source + "`).";
+    return;
+  }
+  const std::string what = source.empty() ? "state no source" : "came from `" + source + "`";
+  s.warnings.push_back("the samples " + what + ", not from the rig `" + rig +
+                       "` the study drives: its position errors measure models trained on one actuator "
+                       "driving another (without --rig, the study estimates them offline)");
+  s.rig_note += "; **but** the samples " + what + ", so its position errors measure models trained on one "
+                "actuator driving another.";
+}
+
+// Offline: the surrogate fitted to every row is the study's rig.
+void MakeOfflineRig(PaperStudy& s) {
+  SurrogateOptions so;
+  so.seed = DeriveSeed(s.options.seed, 200);
+  so.threads = s.options.threads;
+  so.label = s.samples_name;
+  std::unique_ptr<SurrogateRig> rig =
+      SurrogateRig::Fit(s.samples, std::vector<bool>(s.samples.rows.size(), true), s.limits, so);
+  s.surrogate = rig.get();
+  s.rig = std::move(rig);
+  s.data_tip_min_mm = s.data_tip_max_mm = s.samples.rows.front().tip_mm;
+  for (const SampleRow& r : s.samples.rows) {
+    s.data_tip_min_mm = s.data_tip_min_mm.cwiseMin(r.tip_mm);
+    s.data_tip_max_mm = s.data_tip_max_mm.cwiseMax(r.tip_mm);
+  }
+}
+
+void Collect(PaperStudy& s) {
+  const PaperStudyOptions& options = s.options;
+  s.limits = options.rig.limits;
+  ReadOrCollect(s);
+  if (!options.rig.config_path.empty()) {
+    s.inputs.push_back({"rig config (--rig-config)", options.rig.config_path,
+                        Sha256OfFile(options.rig.config_path)});
+  }
+  if (!options.rig.cameras_path.empty()) {
+    s.inputs.push_back(
+        {"cameras (--cameras)", options.rig.cameras_path, Sha256OfFile(options.rig.cameras_path)});
+  }
+  if (options.offline) {
+    MakeOfflineRig(s);
+  } else {
+    MakeDriveRig(s);
+    if (!options.samples_path.empty()) NoteDataRig(s);
+  }
   if (s.grid_levels.empty()) {
     s.grid_levels =
         options.grid_levels_kpa.empty() ? GridLevels(s.limits) : options.grid_levels_kpa;
@@ -123,14 +201,38 @@ void SplitRows(PaperStudy& s) {
                          DeriveSeed(s.options.seed, 100), s.limits);
 }
 
+// Offline: the surrogates of the validation and test rows, each fitted
+// without the rows it scores, and their accuracy on those rows.
+void FitSurrogates(PaperStudy& s) {
+  if (!s.options.offline) return;
+  SurrogateOptions so;
+  so.threads = s.options.threads;
+  so.label = s.samples_name + " without the validation rows";
+  so.seed = DeriveSeed(s.options.seed, 201);
+  const std::vector<bool> fit = RowsOf(s.samples, s.data.fit), validation = RowsOf(s.samples, s.data.validation);
+  s.validation_surrogate = SurrogateRig::Fit(s.samples, fit, s.limits, so);
+  s.validation_accuracy = SurrogateAccuracyOn(*s.validation_surrogate, s.samples, validation);
+  const std::vector<bool> test = RowsOf(s.samples, s.data.test);
+  std::vector<bool> training(test.size());
+  for (std::size_t n = 0; n < test.size(); ++n) training[n] = !test[n];
+  so.label = s.samples_name + " without the test rows";
+  so.seed = DeriveSeed(s.options.seed, 202);
+  s.test_surrogate = SurrogateRig::Fit(s.samples, training, s.limits, so);
+  s.test_accuracy = SurrogateAccuracyOn(*s.test_surrogate, s.samples, test);
+}
+
 // 2. Calibration of the analytical model (Fig. 9): k and l0 from the
 // elongation run; d and eq. (22)'s areas from where `softik calibrate`
 // takes them (studies/analytical_geometry.h): the simulated rig's
 // configuration, or for any other rig d fitted to the fit rows.
 void Calibrate(PaperStudy& s) {
   const PaperStudyOptions& options = s.options;
-  s.geometry = ResolveAnalyticalGeometry(options.rig.spec, options.rig.config_path, options.cap_mm,
-                                         options.fit_chamber_offset);
+  s.geometry = ResolveAnalyticalGeometry(options.offline ? "offline" : options.rig.spec,
+                                         options.rig.config_path, options.cap_mm, options.fit_chamber_offset);
+  if (options.offline) {
+    s.geometry.source = "the grid data (d fitted: no rig is connected, so nothing states the actuator's "
+                        "geometry or chamber areas, and mu0 is not derived)";
+  }
   s.calibration_options.geometry = s.geometry.parameters;
   std::string why;
   if (!s.calibration_options.IsValid(&why)) throw InputError(why);
@@ -220,6 +322,21 @@ void DriveFigure8(PaperStudy& s) {
   }
 }
 
+// 6a. Offline: the test rows' measured tips, in collection order, as one
+// path of each model driven on the surrogate fitted without them.
+void DriveTestRows(PaperStudy& s) {
+  if (!s.test_surrogate) return;
+  const std::size_t n = s.models.size();
+  const std::vector<Vec3>& tips = s.data.test.tips_mm;
+  std::vector<std::vector<Prediction>> plans(n);
+  ParallelFor(n, s.options.threads, [&](std::size_t m) { plans[m] = s.models[m].model->PredictPath(tips); });
+  s.test_runs.assign(n, {});
+  Progress bar("test rows", n * tips.size());
+  for (std::size_t m = 0; m < n; ++m) {
+    s.test_runs[m] = DrivePlan(tips, plans[m], *s.test_surrogate, s.options.drive, &bar);
+  }
+}
+
 // 6b. Beyond the paper (issue 8, studies/beyond.h): every model driven
 // closed-loop, the hysteresis-aware inverse, the bootstrap ensemble, and
 // global-search initialisation raced against multi-start LM.
@@ -253,7 +370,7 @@ void ChooseBestModel(PaperStudy& s) {
   s.best_index = 0;
   Progress bar("validation drive", n * targets.size());
   for (std::size_t m = 0; m < n; ++m) {
-    const std::vector<RunRow> run = DrivePlan(targets, plans[m], *s.rig, s.options.drive, &bar);
+    const std::vector<RunRow> run = DrivePlan(targets, plans[m], s.validation_rig(), s.options.drive, &bar);
     double sum = 0.0;
     for (const RunRow& row : run) sum += row.error_mm;
     s.validation_mean_mm[m] = run.empty() ? 0.0 : sum / static_cast<double>(run.size());
@@ -292,6 +409,7 @@ std::string ModelOptionsJson(const PaperStudy& s, const std::string& name) {
 }
 
 void WriteModelFiles(const PaperStudy& s) {
+  if (!s.test_runs.empty()) MakeDirectories(s.Work("runs/test"));
   for (std::size_t m = 0; m < s.models.size(); ++m) {
     const ModelEntry& entry = s.models[m];
     Provenance prov;
@@ -304,6 +422,11 @@ void WriteModelFiles(const PaperStudy& s) {
     std::vector<std::string> comments = DriveComments(*entry.model, *s.rig);
     comments.push_back("targets data/figure8.csv");
     WriteRun(s.Work("runs/" + entry.name + ".csv"), s.runs[m], comments);
+    if (!s.test_runs.empty()) {
+      std::vector<std::string> test = DriveComments(*entry.model, *s.test_surrogate);
+      test.push_back("targets: the measured tips of the test rows of " + s.samples_name + ", in collection order");
+      WriteRun(s.Work("runs/test/" + entry.name + ".csv"), s.test_runs[m], test);
+    }
     WriteFileAtomic(
         s.Work("eval/" + entry.name + ".csv"),
         FormatEval(s.evals[m], s.limits,
@@ -419,6 +542,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   Collect(s);
   stage("data");
   SplitRows(s);
+  FitSurrogates(s);
   Calibrate(s);
   stage("calibration");
   SweepHidden(s);
@@ -432,6 +556,7 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   PlanFigure8(s);
   stage("figure-8");
   DriveFigure8(s);
+  DriveTestRows(s);
   stage("drive");
   BeyondThePaper(s);
   stage("beyond");
@@ -449,6 +574,8 @@ PaperStudyResult RunPaperStudy(const PaperStudyOptions& options) {
   staging.Commit({"report.md", "report.html"});
   result.table1 = s.table1;
   result.best_model = s.best_model();
+  result.offline = options.offline;
+  result.warnings = s.warnings;
   result.best_path = options.out_dir + "/best.json";
   RecordPointer(options, &result);
   return result;

@@ -48,6 +48,12 @@ struct PaperStudyOptions {
   RigOptions rig;                   // --rig, --rig-config, --cameras, --limits (seed set from seed)
   std::string samples_path;         // --data SAMPLES.csv: real grid data, no collection
   std::string elongation_path;      // --elongation ELONG.csv: with --data
+  // With --data: drive nothing, make no rig. Every position error (Table 1,
+  // the choice of best.json, Figs. 10 and 11) is an offline estimate through
+  // forward surrogates fitted to the samples (studies/surrogate_rig.h), each
+  // without the rows it scores. `softik study paper --data` sets it unless
+  // --rig, --rig-config or --cameras names the rig the data came from.
+  bool offline = false;
   std::uint64_t seed = 1;           // --seed: every random choice
   int threads = 0;                  // --threads: never changes a result
   // Collection (when no --data).
@@ -87,6 +93,8 @@ struct PaperStudyResult {
   double seconds = 0.0;     // wall time
   std::vector<std::pair<std::string, double>> stage_seconds;
   std::string pointer_error;  // set when the "best" pointer could not be written
+  bool offline = false;       // the position errors are offline estimates (PaperStudyOptions::offline)
+  std::vector<std::string> warnings;  // one line each, for stderr (also in the report)
 };
 
 // Runs the study; throws an Error (input: exit 2, else 1) and leaves no

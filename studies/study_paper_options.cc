@@ -28,6 +28,10 @@ bool PaperStudyOptions::IsValid(std::string* error) const {
     *error = "--data and --elongation go together (real rig data, no collection)";
     return false;
   }
+  if (offline && samples_path.empty()) {
+    *error = "an offline study needs recorded data: --data and --elongation";
+    return false;
+  }
   if (!grid_levels_kpa.empty() && grid_levels_kpa.size() < 2) {
     *error = "--levels: at least two pressure levels";
     return false;

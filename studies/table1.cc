@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "core/csv.h"
@@ -28,12 +29,17 @@ std::string FormatTable1Csv(const std::vector<Table1Row>& rows) {
     return r.true_position.has_value();
   });
   if (truth) columns.insert(columns.end(), {"true_mean_mm", "true_max_mm", "true_std_mm"});
+  const bool test = !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const Table1Row& r) {
+    return r.test_position.has_value();
+  });
+  if (test) columns.insert(columns.end(), {"test_tip_mean_mm", "test_tip_max_mm"});
   CsvWriter w(columns);
   for (const Table1Row& r : rows) {
     w.Add(r.model).Add(r.position.mean_mm).Add(r.position.max_mm).Add(r.position.std_mm);
     w.Add(r.position.mean_pct_length).Add(r.pressure.mape_pct).Add(r.pressure.max_ape_pct);
     w.Add(r.pressure.r2);
     if (truth) w.Add(r.true_position->mean_mm).Add(r.true_position->max_mm).Add(r.true_position->std_mm);
+    if (test) w.Add(r.test_position->mean_mm).Add(r.test_position->max_mm);
     w.EndRow();
   }
   return w.str();
@@ -117,6 +123,11 @@ std::vector<Table1Row> Table1FromFiles(const std::string& dir, const std::vector
       throw FileError(run_path, 1, 1, "missing the '# length_at_rest_mm=...' comment");
     }
     rows.push_back(MakeTable1Row(m, run, length, EvalMetrics(ReadEval(dir + "/eval/" + m + ".csv"))));
+    const std::string test_path = dir + "/runs/test/" + m + ".csv";
+    if (std::filesystem::exists(test_path)) {
+      rows.back().test_position = SummariseDrive(ReadRun(test_path), length).truth;
+      if (!rows.back().test_position) throw FileError(test_path, 1, 1, "no true_error_mm column");
+    }
   }
   return rows;
 }

@@ -24,6 +24,10 @@ struct Table1Row {
   // The same metrics over the noise-free tips, when the rig knew them (the
   // simulated rig: run files with true_x_mm ... true_error_mm).
   std::optional<PositionMetrics> true_position;
+  // A study on recorded data without a rig: the test rows' measured tips
+  // driven as a path on the offline surrogate fitted without the test rows
+  // (runs/test/MODEL.csv), the error of the surrogate's noise-free tip.
+  std::optional<PositionMetrics> test_position;
 };
 
 Table1Row MakeTable1Row(const std::string& model, const std::vector<RunRow>& run,
@@ -31,7 +35,8 @@ Table1Row MakeTable1Row(const std::string& model, const std::vector<RunRow>& run
 
 // CLI.md's table1.csv: model,mean_mm,max_mm,std_mm,mean_pct_length,mape_pct,
 // max_ape_pct,r2 (shortest round-trip numbers; NaN written as "nan"), then,
-// when every row has it, true_mean_mm,true_max_mm,true_std_mm.
+// when every row has it, true_mean_mm,true_max_mm,true_std_mm, then, when
+// every row has it, test_tip_mean_mm,test_tip_max_mm (offline estimates).
 std::string FormatTable1Csv(const std::vector<Table1Row>& rows);
 
 // The paper's own Table 1 and Fig. 7 values, quoted for comparison (NaN
@@ -63,8 +68,8 @@ EvalFile ReadEval(const std::string& path);
 PressureMetrics EvalMetrics(const EvalFile& eval);
 
 // Recomputes Table 1 from DIR/runs/MODEL.csv and DIR/eval/MODEL.csv for each
-// of `models`, in that order; the length at rest comes from each run file's
-// comments.
+// of `models`, in that order, and DIR/runs/test/MODEL.csv where it exists;
+// the length at rest comes from each run file's comments.
 std::vector<Table1Row> Table1FromFiles(const std::string& dir, const std::vector<std::string>& models);
 
 }  // namespace softik

@@ -31,6 +31,7 @@
 #include "studies/plot.h"
 #include "studies/report.h"
 #include "studies/study_paper.h"
+#include "studies/surrogate_rig.h"
 #include "studies/sweep.h"
 #include "studies/table1.h"
 
@@ -81,7 +82,22 @@ struct PaperStudy {
   SampleFile samples, elongation;
   std::string samples_name = "data/samples.csv", elongation_name = "data/elongation.csv";
   std::string data_source;
-  std::unique_ptr<Rig> rig;  // the drives' rig (a noise stream of its own)
+  std::unique_ptr<Rig> rig;  // the drives' rig (a noise stream of its own); offline, `surrogate`
+  std::string rig_note;      // with --data and a rig: why its drives stand for the data's actuator
+  std::vector<std::string> warnings;
+
+  // Offline (options.offline): the surrogates, each fitted without the rows
+  // it scores. `surrogate` (== rig) is fitted to every row and drives the
+  // figure-8; `validation_surrogate`, fitted to the fit rows, drives the
+  // validation rows that choose best.json; `test_surrogate`, fitted to the
+  // training rows, scores the test rows (test_runs). The accuracies are on
+  // the rows each left out.
+  SurrogateRig* surrogate = nullptr;
+  std::unique_ptr<SurrogateRig> validation_surrogate, test_surrogate;
+  SurrogateAccuracy validation_accuracy, test_accuracy;
+  std::vector<std::vector<RunRow>> test_runs;  // per model (models' order), runs/test/MODEL.csv
+  Vec3 data_tip_min_mm = Vec3::Zero(), data_tip_max_mm = Vec3::Zero();  // the samples' tips
+  Rig& validation_rig() const { return validation_surrogate ? *validation_surrogate : *rig; }
 
   // Split: the paper's, validation rows drawn from the training rows.
   Pairs pairs;
@@ -146,6 +162,10 @@ void WriteReport(const PaperStudy& s);
 const Table1Row& RowOf(const PaperStudy& s, const std::string& model);
 // Whether the BP network's mean position error is below the analytical model's.
 bool BpAhead(const PaperStudy& s);
+
+// paper_offline.cc: an offline study's report section and metrics.json part.
+ReportSection OfflineSection(const PaperStudy& s);
+void AddOfflineMetrics(const PaperStudy& s, nlohmann::ordered_json* metrics);
 
 // paper_metrics.cc: the study's JSON. The options that can change a result
 // (the report's and metrics.json's "options"); the rest of metrics.json,
