@@ -77,6 +77,8 @@ CalibrationResult CalibrateElongation(const std::vector<double>& pressures_kpa,
 // An elongation run (core/dataset.h ReadElongation): p1 of each row, length
 // z_mm - geometry.cap_mm. A row the fit cannot use is an input Error naming
 // the run's file:line (SampleFile::path, lines) when it was read from one.
+// The run need not hold 0 kPa (a vacuum run from -20 kPa, or one from
+// 20 kPa): l0 is the fitted law's length at 0 kPa either way.
 CalibrationResult CalibrateElongation(const SampleFile& run, const CalibrationOptions& options);
 
 // The report's Fig. 9: the data and the fitted curve length(pressure) by the

@@ -71,6 +71,12 @@ void Measure(Rig& rig, const Vec3& p_kpa, long rep, SampleFile* out, Progress* b
   bar->Tick();
 }
 
+// A computed level (min + k * step, k >= 1) rounded to 1e-9 kPa, so that the
+// floating-point residue of the sum (1.6000000000000014 for -20 + 21.6) is
+// not written; a level on whole kPa comes out exactly as computed. The first
+// level of a series is the given minimum itself and is not rounded.
+double CleanLevel(double v) { return std::round(v * 1e9) / 1e9; }
+
 std::vector<std::string> Provenance(const Rig& rig, const std::string& protocol) {
   return {"source: " + rig.Describe(), std::string("softik ") + kVersion + " (" + GitRevision() + ")",
           "protocol: " + protocol};
@@ -105,9 +111,12 @@ std::vector<double> GridLevels(const PressureLimits& limits, int count) {
   if (count < 2) throw InputError("grid levels: need at least two levels");
   std::vector<double> out;
   for (int k = 0; k < count; ++k) {
-    // The ends exactly; the interior by interpolation.
-    out.push_back(k == count - 1 ? limits.max_kpa
-                                 : limits.min_kpa + limits.span_kpa() * k / (count - 1));
+    // The ends exactly; the interior by interpolation, rounded to 1e-9 kPa.
+    if (k == 0 || k == count - 1) {
+      out.push_back(k == 0 ? limits.min_kpa : limits.max_kpa);
+    } else {
+      out.push_back(CleanLevel(limits.min_kpa + limits.span_kpa() * k / (count - 1)));
+    }
   }
   return out;
 }
@@ -133,7 +142,9 @@ std::vector<double> ParseLevels(std::string_view text, std::string_view what) {
     }
     const double n = std::floor((hi - lo) / step + 1e-9);
     if (n > 99) throw InputError(std::string(what) + ": more than 100 levels");
-    for (int k = 0; k <= static_cast<int>(n); ++k) out.push_back(lo + k * step);
+    for (int k = 0; k <= static_cast<int>(n); ++k) {
+      out.push_back(k == 0 ? lo : CleanLevel(lo + k * step));
+    }
   } else {
     std::string_view rest = text;
     for (;;) {
@@ -153,7 +164,7 @@ std::vector<double> ParseLevels(std::string_view text, std::string_view what) {
 std::vector<double> ElongationLevels(const PressureLimits& limits, const ElongationProtocol& p) {
   std::vector<double> out;
   for (int k = 0;; ++k) {
-    const double v = limits.min_kpa + k * p.step_kpa;
+    const double v = k == 0 ? limits.min_kpa : CleanLevel(limits.min_kpa + k * p.step_kpa);
     if (v > limits.max_kpa - 1e-9 * std::max(1.0, limits.span_kpa())) break;
     out.push_back(v);
   }

@@ -43,14 +43,17 @@ struct GridProtocol {
 };
 
 // `count` (>= 2) levels evenly spaced from limits.min_kpa to limits.max_kpa,
-// both included.
+// both included exactly; the interior levels are rounded to 1e-9 kPa (1.6,
+// not 1.6000000000000014, on -20:34).
 std::vector<double> GridLevels(const PressureLimits& limits, int count = 6);
 
-// Parses "MIN:MAX:STEP" (MAX included when reached to 1e-9) or a comma list
-// "0,50,100" of kPa levels; throws an input Error naming `what` otherwise.
+// Parses "MIN:MAX:STEP" (MAX included when reached to 1e-9; the levels after
+// MIN rounded to 1e-9 kPa) or a comma list "0,50,100" of kPa levels (as
+// written); throws an input Error naming `what` otherwise.
 std::vector<double> ParseLevels(std::string_view text, std::string_view what = "--levels");
 
-// The elongation run's pressure levels within `limits`.
+// The elongation run's pressure levels within `limits`: min, min + step, ...
+// (rounded to 1e-9 kPa after the first), and max.
 std::vector<double> ElongationLevels(const PressureLimits& limits, const ElongationProtocol& p);
 // The grid's visiting order for one pass.
 std::vector<Vec3> SerpentineGrid(const std::vector<double>& levels_kpa);

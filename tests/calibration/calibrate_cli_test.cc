@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -79,6 +80,39 @@ TEST(CalibrateCli, RecoversTheLawAndWritesALoadableModel) {
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].prediction.status, PredictionStatus::kOk);
   EXPECT_EQ(rows[1].prediction.status, PredictionStatus::kClamped);
+}
+
+// An elongation run by the paper's law at `pressures` (each twice), with or
+// without a rep column.
+std::string LawRunCsv(const std::vector<double>& pressures, bool with_rep) {
+  AnalyticalParameters law;
+  std::string s = std::string("p1_kpa,p2_kpa,p3_kpa,x_mm,y_mm,z_mm") + (with_rep ? ",rep" : "") + "\n";
+  for (int rep = 1; rep <= 2; ++rep) {
+    for (double p : pressures) {
+      s += Num(p) + "," + Num(p) + "," + Num(p) + ",0,0," + Num(AnalyticalLengthMm(law, p));
+      s += (with_rep ? "," + std::to_string(rep) : std::string()) + "\n";
+    }
+  }
+  return s;
+}
+
+// Runs that do not hold 0 kPa calibrate from what they hold: a vacuum run
+// from -20 kPa on -20:34, and a run from 20 kPa (l0 is then extrapolated);
+// neither needs a rep column.
+TEST(CalibrateCli, RunsFromVacuumOrWithoutZeroCalibrateFromWhatTheyHold) {
+  ScratchDir dir;
+  WriteText(dir / "vacuum.csv", LawRunCsv({-20, -14.6, -9.2, -3.8, 1.6, 7, 12.4, 17.8, 23.2, 28.6, 34}, false));
+  WriteText(dir / "from20.csv", LawRunCsv({20, 40, 60, 80, 100, 120, 140, 160, 180, 200}, true));
+  for (const char* run : {"vacuum.csv --limits -20:34", "from20.csv --limits 20:200"}) {
+    const auto r = RunSoftik(std::string("calibrate --json --out a.json --data ") + run, dir.path());
+    ASSERT_EQ(r.status, 0) << run << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(j["k_per_mpa"].get<double>(), AnalyticalParameters{}.k_per_mpa, 1e-6) << run;
+    EXPECT_NEAR(j["l0_mm"].get<double>(), AnalyticalParameters{}.l0_mm, 1e-6) << run;
+    EXPECT_LT(j["rms_residual_kpa"].get<double>(), 1e-6) << run;
+    const LoadedModel m = LoadModel(dir / "a.json");
+    EXPECT_EQ(m.model->limits().min_kpa, std::string(run).find("-20:34") != std::string::npos ? -20.0 : 20.0);
+  }
 }
 
 TEST(CalibrateCli, HumanReadableWithStandardErrorsAndTheCap) {

@@ -55,6 +55,23 @@ TEST(CollectCliTest, GridLevelsFollowTheLimitsUnlessGiven) {
   EXPECT_FALSE(std::filesystem::exists(dir / "f.csv"));
 }
 
+// Vacuum and asymmetric limits: the grid's levels and the elongation run's
+// are written cleanly, in the rows and in the protocol comment.
+TEST(CollectCliTest, VacuumLimitsWriteCleanLevels) {
+  ScratchDir dir;
+  ASSERT_EQ(RunSoftik("collect grid --out g.csv --ideal --repeats 1 --limits -20:34", dir.path()).status, 0);
+  const std::string text = testing::ReadText(dir / "g.csv");
+  EXPECT_NE(text.find("grid levels=-20,-9.2,1.6,12.4,23.2,34 "), std::string::npos) << text.substr(0, 400);
+  EXPECT_EQ(text.find("1.6000000000000014"), std::string::npos);
+  std::set<double> levels;
+  for (const auto& row : ReadSamples(dir / "g.csv").rows) levels.insert(row.pressures_kpa[2]);
+  EXPECT_EQ(levels, (std::set<double>{-20, -9.2, 1.6, 12.4, 23.2, 34}));
+  ASSERT_EQ(RunSoftik("collect elongation --out e.csv --ideal --repeats 1 --limits -20:34", dir.path()).status, 0);
+  levels.clear();
+  for (const auto& row : ReadElongation(dir / "e.csv").rows) levels.insert(row.pressures_kpa[0]);
+  EXPECT_EQ(levels, (std::set<double>{-20, 0, 20, 34}));
+}
+
 TEST(CollectCliTest, BadRigConfigExitsTwoNamingTheSpotAndWritesNothing) {
   ScratchDir dir;
   testing::WriteText(dir / "rig.json", "{\n  \"material\": {\"yeoh_c1_mpa\": 0.04,}\n}\n");

@@ -48,6 +48,32 @@ TEST(CollectTest, ParsesLevels) {
   EXPECT_EQ(ElongationLevels(PressureLimits{0, 190}, ElongationProtocol{}).back(), 190.0);
 }
 
+// Levels computed as MIN + k * STEP are written as the decimal they stand
+// for (1.6, not 1.6000000000000014), on vacuum and asymmetric limits too;
+// the paper's levels are unchanged.
+TEST(CollectTest, ComputedLevelsAreRoundedToANanoKpa) {
+  const PressureLimits vacuum{-20, 34};
+  EXPECT_EQ(GridLevels(vacuum), (std::vector<double>{-20, -9.2, 1.6, 12.4, 23.2, 34}));
+  EXPECT_EQ(GridLevels(vacuum, 4), (std::vector<double>{-20, -2, 16, 34}));
+  EXPECT_EQ(ParseLevels("-20:34:10.8"), (std::vector<double>{-20, -9.2, 1.6, 12.4, 23.2, 34}));
+  EXPECT_EQ(ParseLevels("0.1:0.5:0.1"), (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5}));
+  ElongationProtocol tenth;
+  tenth.step_kpa = vacuum.span_kpa() / 10.0;  // as the study's elongation run
+  EXPECT_EQ(ElongationLevels(vacuum, tenth),
+            (std::vector<double>{-20, -14.6, -9.2, -3.8, 1.6, 7, 12.4, 17.8, 23.2, 28.6, 34}));
+  EXPECT_EQ(ElongationLevels(vacuum, ElongationProtocol{}), (std::vector<double>{-20, 0, 20, 34}));
+  // The given minimum is never rounded, so the first level stays within the limits.
+  const PressureLimits fine{0.1234567891234, 100};
+  EXPECT_EQ(GridLevels(fine).front(), fine.min_kpa);
+  EXPECT_EQ(ElongationLevels(fine, ElongationProtocol{}).front(), fine.min_kpa);
+  EXPECT_EQ(ParseLevels("0.1234567891234:1:0.5").front(), 0.1234567891234);
+  // The paper's levels and the 0..200 step 20 elongation run, exactly as before.
+  EXPECT_EQ(GridLevels(PressureLimits{}), kPaperLevels);
+  std::vector<double> paper_elongation;
+  for (int p = 0; p <= 200; p += 20) paper_elongation.push_back(p);
+  EXPECT_EQ(ElongationLevels(PressureLimits{}, ElongationProtocol{}), paper_elongation);
+}
+
 TEST(CollectTest, ElongationRunLengthensTheBodyTenToFifteenPercent) {
   SimRig rig(RigConfig{}, SimRigOptions{});
   const SampleFile f = CollectElongation(rig, ElongationProtocol{});
