@@ -181,7 +181,8 @@ StudyDataCheck CheckStudyData(const SampleFile& samples, const SampleFile& elong
   CheckSplit(pairs, samples_name, out.p1_levels, validation_fraction);
   CheckElongation(elongation, elongation_name);
 
-  if (std::string note = GridNote(FindGridCoverage(pairs), samples_name); !note.empty()) {
+  out.grid = FindGridCoverage(pairs);
+  if (std::string note = GridNote(out.grid, samples_name); !note.empty()) {
     out.notes.push_back(note);
   }
   const bool reps = std::all_of(samples.rows.begin(), samples.rows.end(),

@@ -33,6 +33,7 @@ GridCoverage FindGridCoverage(const Pairs& pairs);
 
 struct StudyDataCheck {
   std::vector<double> p1_levels;   // the samples' distinct p1 levels, sorted
+  GridCoverage grid;               // the grid the samples lie on
   std::vector<std::string> notes;  // one line each, naming the file
 };
 

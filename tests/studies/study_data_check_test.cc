@@ -96,6 +96,8 @@ TEST(StudyDataCheck, VacuumLimitsPass) {
   const StudyDataCheck check =
       CheckStudyData(Grid(Levels(-20, 34, 6)), Elongation({-20, 0, 20, 34, -20, 0, 20, 34}), vacuum);
   EXPECT_EQ(check.p1_levels.front(), -20.0);
+  EXPECT_EQ(check.grid.levels, Levels(-20, 34, 6));
+  EXPECT_EQ(check.grid.expected, 216u);
   EXPECT_TRUE(check.notes.empty()) << check.notes.front();
 }
 
