@@ -27,6 +27,7 @@ std::string Point(const Vec3& p) {
 
 // "0, 40, 80 kPa"; more than `most` values: the first few, "...", the last.
 std::string LevelList(const std::vector<double>& levels, std::size_t most = 8) {
+  if (levels.empty()) return "none";
   std::string s;
   for (std::size_t i = 0; i < levels.size(); ++i) {
     if (levels.size() > most && i == most - 2) {
@@ -57,11 +58,11 @@ void CheckWithinLimits(const SampleFile& file, const std::string& name,
   const int line = first < file.lines.size() ? file.lines[first] : 0;
   throw FileError(name, line, 0,
                   "commanded pressures " + Point(file.rows[first].pressures_kpa) +
-                      " kPa are outside the limits " + limits.ToString() +
-                      " kPa (" + std::to_string(outside) + " of " +
-                      std::to_string(file.rows.size()) +
-                      " rows are); the study trains and drives within its limits: give --limits "
-                      "covering the file's " + FormatDouble(lo) + ":" + FormatDouble(hi) + " kPa");
+                      " kPa are outside the limits " + limits.ToString() + " kPa (" +
+                      std::to_string(outside) + " of " + std::to_string(file.rows.size()) +
+                      " rows are); the study keeps every row within its limits: give --limits "
+                      "covering the file's " +
+                      FormatDouble(lo) + ":" + FormatDouble(hi) + " kPa");
 }
 
 void CheckSplit(const Pairs& pairs, const std::string& name, const std::vector<double>& p1_levels,
@@ -70,8 +71,8 @@ void CheckSplit(const Pairs& pairs, const std::string& name, const std::vector<d
     throw FileError(name, 0, 0,
                     "the paper split needs at least three distinct p1 levels (sorted, the 1st, "
                     "3rd, ... train and the 2nd, 4th, ... test; the models need two trained "
-                    "levels in every chamber); the file has " + std::to_string(p1_levels.size()) +
-                        ": " + LevelList(p1_levels));
+                    "levels in every chamber); the file has " +
+                        std::to_string(p1_levels.size()) + ": " + LevelList(p1_levels));
   }
   const Split split = MakeSplit(pairs, SplitKind::kPaper);
   for (int c = 1; c < 3; ++c) {
@@ -92,8 +93,10 @@ void CheckSplit(const Pairs& pairs, const std::string& name, const std::vector<d
     throw FileError(name, 0, 0,
                     "the paper split leaves " + std::to_string(train) +
                         " training pairs (distinct commanded pressures), of which " +
-                        std::to_string(validation) + " are held out for validation; the study "
-                        "needs at least " + std::to_string(kMinFitPairs) + " beyond them (" +
+                        std::to_string(validation) +
+                        " are held out for validation; the study "
+                        "needs at least " +
+                        std::to_string(kMinFitPairs) + " beyond them (" +
                         std::to_string(validation + kMinFitPairs) + " training pairs)");
   }
 }
@@ -189,15 +192,17 @@ StudyDataCheck CheckStudyData(const SampleFile& samples, const SampleFile& elong
                                 [](const SampleRow& r) { return r.rep.has_value(); });
   if (!reps) {
     out.notes.push_back(samples_name + ": no rep column: the " +
-                        std::to_string(samples.rows.size()) + " rows are averaged by commanded "
-                        "pressures into " + std::to_string(pairs.size()) +
+                        std::to_string(samples.rows.size()) +
+                        " rows are averaged by commanded "
+                        "pressures into " +
+                        std::to_string(pairs.size()) +
                         " pairs, and the history-aware model takes them as one pass");
   }
   double lowest = INFINITY;
   for (const SampleRow& r : elongation.rows) lowest = std::min(lowest, r.pressures_kpa[0]);
   if (lowest > 0.0) {
-    out.notes.push_back(elongation_name + ": the elongation run starts at " +
-                        FormatDouble(lowest) + " kPa, not at 0 kPa: l0, the length at 0 kPa, "
+    out.notes.push_back(elongation_name + ": the elongation run starts at " + FormatDouble(lowest) +
+                        " kPa, not at 0 kPa: l0, the length at 0 kPa, "
                         "is the fitted law's extrapolation");
   }
   return out;
