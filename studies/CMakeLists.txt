@@ -2,7 +2,7 @@
 # Ceres and NLopt are private and only for their version macros (provenance.cc).
 softik_library(studies
   SOURCES analytical_geometry.cc beyond.cc beyond_report.cc bp_training.cc closed_loop.cc drive.cc figure8.cc figures.cc
-          internal/staging.cc learn.cc paper_metrics.cc paper_offline.cc paper_report.cc paper_softik.cc plot.cc
+          internal/staging.cc learn.cc paper_data_rig.cc paper_metrics.cc paper_offline.cc paper_report.cc paper_softik.cc plot.cc
           provenance.cc reach.cc reach_oracle.cc report.cc study_data_check.cc study_paper.cc study_paper_options.cc
           surrogate_rig.cc sweep.cc table1.cc
   PUBLIC_DEPS softik::models softik::hw nlohmann_json::nlohmann_json

@@ -3,6 +3,7 @@
 // how accurate it is on rows it did not see, the workspace the figure-8 was
 // placed in) and its part of metrics.json.
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -46,6 +47,11 @@ std::string SurrogateText(const SurrogateFit& f) {
 
 }  // namespace
 
+double OfflineResolutionMm(const PaperStudy& s) {
+  const double rms = s.test_accuracy.rms_mm, noise = s.surrogate->fit().noise_sd_mm.norm();
+  return std::sqrt(std::max(0.0, rms * rms - noise * noise));
+}
+
 ReportSection OfflineSection(const PaperStudy& s) {
   ReportSection sec;
   sec.title = "Offline estimates: no rig was driven";
@@ -80,6 +86,12 @@ ReportSection OfflineSection(const PaperStudy& s) {
       "one) bounds how far the estimates can be trusted; the figure-8's surrogate, fitted to every row, has "
       "no rows left out and is at least as accurate as the others:");
   sec.Table(std::move(t));
+  sec.Paragraph(
+      "Part of that distance is the recorded tips' own noise (" + Fixed(f.noise_sd_mm.norm(), 3) +
+      " mm RMS in 3D, from the repetitions); the rest, about " + Fixed(OfflineResolutionMm(s), 2) +
+      " mm RMS, is the surrogate's own error. Differences between models' estimated position errors "
+      "smaller than that are not resolved by these estimates, and a model whose error is below it may "
+      "drive the actuator noticeably better or worse than estimated.");
   sec.Paragraph(
       "The surrogate is none of the models scored: its play operators take a wider grid of widths than "
       "softik-bp-hysteresis's valve model and are followed by a spline of their output, where the models map "
@@ -125,6 +137,7 @@ void AddOfflineMetrics(const PaperStudy& s, ojson* metrics) {
   };
   o["validation_surrogate"] = accuracy(*s.validation_surrogate, s.validation_accuracy);
   o["test_surrogate"] = accuracy(*s.test_surrogate, s.test_accuracy);
+  o["resolution_mm"] = OfflineResolutionMm(s);
   o["data_tip_min_mm"] = {s.data_tip_min_mm[0], s.data_tip_min_mm[1], s.data_tip_min_mm[2]};
   o["data_tip_max_mm"] = {s.data_tip_max_mm[0], s.data_tip_max_mm[1], s.data_tip_max_mm[2]};
   (*metrics)["offline"] = o;

@@ -98,6 +98,7 @@ ReportSection SummarySection(const PaperStudy& s) {
                   s.rig->Describe() + "`; data " + s.data_source + ".");
   }
   if (!s.rig_note.empty()) sec.Paragraph(s.rig_note);
+  if (!s.data_notes.empty()) sec.List(s.data_notes);
   sec.Paragraph(std::string("The BP network (3-") + std::to_string(s.hidden_choice.hidden) +
                 "-3, " + s.hidden_choice.trainer +
                 " trainer, chosen on validation rows) reached a mean position error of " +

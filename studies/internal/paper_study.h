@@ -82,6 +82,7 @@ struct PaperStudy {
   SampleFile samples, elongation;
   std::string samples_name = "data/samples.csv", elongation_name = "data/elongation.csv";
   std::string data_source;
+  std::vector<std::string> data_notes;  // CheckStudyData's, one line each
   std::unique_ptr<Rig> rig;  // the drives' rig (a noise stream of its own); offline, `surrogate`
   std::string rig_note;      // with --data and a rig: why its drives stand for the data's actuator
   std::vector<std::string> warnings;
@@ -163,9 +164,24 @@ const Table1Row& RowOf(const PaperStudy& s, const std::string& model);
 // Whether the BP network's mean position error is below the analytical model's.
 bool BpAhead(const PaperStudy& s);
 
+// paper_data_rig.cc, stages of a study on recorded data. NoteDataRig: with a
+// rig, s.rig_note (and a warning when the samples' provenance names another
+// actuator). MakeOfflineRig: without one, the surrogate fitted to every row
+// as s.rig, and the recorded tips' extent. FitSurrogates: the validation and
+// test surrogates (offline only). DriveTestRows: the test rows' tips as one
+// path per model on the test surrogate (offline only).
+void NoteDataRig(PaperStudy& s);
+void MakeOfflineRig(PaperStudy& s);
+void FitSurrogates(PaperStudy& s);
+void DriveTestRows(PaperStudy& s);
+
 // paper_offline.cc: an offline study's report section and metrics.json part.
 ReportSection OfflineSection(const PaperStudy& s);
 void AddOfflineMetrics(const PaperStudy& s, nlohmann::ordered_json* metrics);
+// The test surrogate's own error on the rows it left out, the recorded tips'
+// noise taken out: sqrt(RMS^2 - |noise sd|^2), mm. Position errors closer
+// than this are not told apart offline.
+double OfflineResolutionMm(const PaperStudy& s);
 
 // paper_metrics.cc: the study's JSON. The options that can change a result
 // (the report's and metrics.json's "options"); the rest of metrics.json,

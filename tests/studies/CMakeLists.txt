@@ -1,6 +1,7 @@
 softik_test(softik_studies_test
   SOURCES report_test.cc sweep_test.cc figure8_test.cc plot_test.cc table1_test.cc study_test.cc
           study_general_test.cc input_decay_test.cc learn_test.cc study_data_check_test.cc study_data_test.cc
+          surrogate_rig_test.cc offline_study_test.cc
   DEPS softik::studies softik_testing)
 add_dependencies(softik_studies_test softik)
 target_compile_definitions(softik_studies_test PRIVATE
