@@ -104,8 +104,8 @@ ReportSection OfflineSection(const PaperStudy& s) {
   Vec3 lo, hi;
   FigureEightExtent(s, &lo, &hi);
   const bool inside = (lo.array() >= s.data_tip_min_mm.array()).all() && (hi.array() <= s.data_tip_max_mm.array()).all();
-  sec.Paragraph("The workspace is the recorded data's: the figure-8 was sized and placed through the surrogate's "
-                "history-free tip (" + s.oracle_name + ") within the limits " + s.limits.ToString() +
+  sec.Paragraph("The workspace is the recorded data's: the figure-8 was sized and placed through " + s.oracle_name +
+                " within the limits " + s.limits.ToString() +
                 " kPa, never through a built-in rig. The recorded tips span " +
                 Extent(s.data_tip_min_mm, s.data_tip_max_mm) + "; the figure-8 spans " + Extent(lo, hi) +
                 (inside ? ", inside them." : ", NOT inside them on every axis."));

@@ -3,6 +3,7 @@
 // report.html, with metrics.json from paper_metrics.cc.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -84,6 +85,21 @@ ReportTable PaperTable() {
   return p;
 }
 
+// When test pressures lie within 5 % of the limits' span of 0 kPa (but not
+// at it), a sentence on why MAPE is large there; else "".
+std::string NearZeroNote(const PaperStudy& s) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const Vec3& p : s.data.test.pressures_kpa) {
+    for (int i = 0; i < 3; ++i) {
+      if (p[i] != 0.0) smallest = std::min(smallest, std::abs(p[i]));
+    }
+  }
+  if (!(smallest < 0.05 * s.limits.span_kpa())) return "";
+  return " Some test pressures lie close to 0 kPa (the smallest " + FormatDouble(smallest) +
+         " kPa), where a percentage error is large for any model: there R^2" +
+         std::string(s.surrogate ? " and the test tip columns are" : " is") + " the fairer measure.";
+}
+
 ReportSection SummarySection(const PaperStudy& s) {
   ReportSection sec;
   sec.title = "Summary";
@@ -126,13 +142,16 @@ ReportSection SummarySection(const PaperStudy& s) {
       "Table 1 (this study; `table1.csv`). Position error over the figure-8's waypoints, as the "
       "rig measured it; mean as % of the length at rest, " +
       Fixed(s.rig->length_at_rest_mm(), 1) + " mm. " +
-      (truth ? "True mean and max: the distance of the noise-free tip (the simulated rig's state, "
-               "hysteresis included, without pressure ripple or camera noise) from each waypoint; "
-               "the measured error adds the measurement's noise to it. "
-             : "") +
+      (!truth ? ""
+       : s.surrogate
+           ? "True mean and max: the distance of the surrogate's tip without its measurement noise (its play "
+             "operators' state included) from each waypoint; the measured error adds that noise to it. "
+           : "True mean and max: the distance of the noise-free tip (the simulated rig's state, "
+             "hysteresis included, without pressure ripple or camera noise) from each waypoint; "
+             "the measured error adds the measurement's noise to it. ") +
       "MAPE, max APE and R^2: pressure prediction on the test rows of the paper's split (" +
       std::to_string(s.data.test.size()) +
-      " pairs; MAPE leaves out the pairs whose true pressure is 0 kPa). The first four rows are the "
+      " pairs; MAPE leaves out the pairs whose true pressure is 0 kPa)." + NearZeroNote(s) + " The first four rows are the "
       "paper's models trained as the paper did: the reproduction. The softik rows are what `softik "
       "train` gives by default, on the same fit rows: BP with softik's recipe (" +
       "input decay " + FormatDouble(s.softik.choice.input_decay) + ", " +

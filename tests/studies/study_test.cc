@@ -278,12 +278,16 @@ TEST_F(StudyTest, RunsOnGivenDataWithoutCollecting) {
   ScratchDir dir;
   const std::string samples = (Root() / "one/data/samples.csv").string();
   const std::string elong = (Root() / "one/data/elongation.csv").string();
-  const auto r = RunSoftik(std::string("study paper --out real --threads 2 ") + kSmall + " --data '" + samples +
-                               "' --elongation '" + elong + "'",
+  // --rig sim: the files came from the simulated rig, which is to be driven
+  // (without --rig the study would estimate offline).
+  const auto r = RunSoftik(std::string("study paper --out real --threads 2 --rig sim ") + kSmall + " --data '" +
+                               samples + "' --elongation '" + elong + "'",
                            dir.path());
   ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
   const std::string md = ReadText(dir / "real/report.md");
   EXPECT_NE(md.find("--data and --elongation"), std::string::npos);
+  EXPECT_NE(md.find("shows the same simulated build and configuration"), std::string::npos);
   EXPECT_NE(md.find(Sha256OfFile(samples)), std::string::npos);
   EXPECT_NE(md.find(Sha256OfFile(elong)), std::string::npos);
   // Same data and seed: the same models as the study that collected it.
