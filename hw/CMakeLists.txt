@@ -5,7 +5,8 @@ softik_library(hw
                ${CMAKE_DL_LIBS})
 # The real rig: protocol, serial and exec rigs, cameras and the stereo tracker.
 target_sources(softik_hw PRIVATE protocol.cc protocol_client.cc serial_rig.cc exec_rig.cc
-  cameras.cc stereo_tracker.cc tracker_import.cc sample_journal.cc image_io.cc)
+  cameras.cc camera_boards.cc camera_calibration.cc camera_order.cc stereo_tracker.cc
+  tracker_import.cc sample_journal.cc image_io.cc)
 
 # OpenCV's imgcodecs and videoio (and the ~240 libraries they load) live in a
 # plugin that hw/image_io.cc opens on first use: beside the softik executable

@@ -3,7 +3,7 @@
 // libraries pull in some 240 shared libraries (codecs, GDAL, GStreamer, ...)
 // whose loading and relocation cost every process about 0.2 s at start-up;
 // behind dlopen, only the commands that read images or open cameras pay it.
-// Private to hw/ (cameras.cc, stereo_tracker.cc) and its tests.
+// Private to hw/ (camera_boards.cc, stereo_tracker.cc) and its tests.
 //
 //   cv::Mat gray = image_io::Decode(bytes, image_io::kGray);   // empty: not an image
 //   image_io::Capture cam;  if (cam.Open("0", true)) { cam.Grab(); cam.Retrieve(&frame); }
