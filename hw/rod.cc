@@ -8,6 +8,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "hw/internal/so3.h"
 #include "hw/sim_random.h"
 
 namespace softik {
@@ -15,47 +16,12 @@ namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using so3::Exp;
+using so3::Hat;
+using so3::RightJacobian;
 
 constexpr double kPi = std::numbers::pi;
 const Vector3d kEz(0.0, 0.0, 1.0);
-
-Matrix3d Hat(const Vector3d& v) {
-  Matrix3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
-
-// Rodrigues' formula: exp of the skew matrix of phi.
-Matrix3d Exp(const Vector3d& phi) {
-  const double t2 = phi.squaredNorm();
-  const Matrix3d k = Hat(phi);
-  double a, b;  // sin(t)/t, (1 - cos t)/t^2
-  if (t2 < 1e-12) {
-    a = 1.0 - t2 / 6.0;
-    b = 0.5 - t2 / 24.0;
-  } else {
-    const double t = std::sqrt(t2);
-    a = std::sin(t) / t;
-    b = (1.0 - std::cos(t)) / t2;
-  }
-  return Matrix3d::Identity() + a * k + b * k * k;
-}
-
-// Right Jacobian of SO(3): Exp(phi + delta) ~ Exp(phi) Exp(Jr(phi) delta).
-Matrix3d RightJacobian(const Vector3d& phi) {
-  const double t2 = phi.squaredNorm();
-  const Matrix3d k = Hat(phi);
-  double b, c;  // (1 - cos t)/t^2, (t - sin t)/t^3
-  if (t2 < 1e-12) {
-    b = 0.5 - t2 / 24.0;
-    c = 1.0 / 6.0 - t2 / 120.0;
-  } else {
-    const double t = std::sqrt(t2);
-    b = (1.0 - std::cos(t)) / t2;
-    c = (t - std::sin(t)) / (t2 * t);
-  }
-  return Matrix3d::Identity() - b * k + c * k * k;
-}
 
 // Gauss-Legendre nodes and weights on [0, 1] for n = 2 or 3.
 void GaussLegendre01(int n, std::vector<double>* x, std::vector<double>* w) {
