@@ -28,6 +28,12 @@ std::string BpInverseModel::name() const {
   return "BP 3-" + std::to_string(network_.hidden()) + "-3";
 }
 
+std::optional<Mat3> BpInverseModel::Jacobian(const Vec3& tip_mm) const {
+  Mat3 j;
+  network_.Evaluate(tip_mm, &j);
+  return j;
+}
+
 InverseModel::Raw BpInverseModel::PredictRaw(const Vec3& tip_mm) const {
   Raw raw;
   raw.pressures_kpa = network_.Evaluate(tip_mm);  // eq. (8)

@@ -30,6 +30,8 @@ class BpInverseModel final : public InverseModel {
 
   // Body: {"direction": "inverse", "network": {...BpNetwork::ToJson}}.
   void SaveBody(nlohmann::json* body) const override;
+  // The network's own Jacobian (BpNetwork::Evaluate).
+  std::optional<Mat3> Jacobian(const Vec3& tip_mm) const override;
   // Reads SaveBody's output; throws an input Error naming `path` otherwise.
   static std::unique_ptr<BpInverseModel> FromBody(const nlohmann::json& body,
                                                   const PressureLimits& limits,

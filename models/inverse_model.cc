@@ -47,6 +47,8 @@ std::vector<Prediction> InverseModel::PredictPath(const std::vector<Vec3>& tips_
   return out;
 }
 
+std::optional<Mat3> InverseModel::Jacobian(const Vec3&) const { return std::nullopt; }
+
 InverseModel::Raw InverseModel::PredictRawFrom(const Vec3& tip_mm, const Vec3&) const {
   return PredictRaw(tip_mm);
 }

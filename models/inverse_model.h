@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,6 +40,11 @@ class InverseModel {
   // Targets along a path: models that iterate start from the previous
   // target's answer (warm start).
   std::vector<Prediction> PredictPath(const std::vector<Vec3>& tips_mm) const;
+
+  // d pressures / d tip (kPa/mm) of the model's own answer at `tip_mm`
+  // (before the limits policy), where the kind has it in closed form;
+  // nullopt otherwise, and callers difference Predict (studies/closed_loop.h).
+  virtual std::optional<Mat3> Jacobian(const Vec3& tip_mm) const;
 
   // Writes the kind-specific body of the model file (everything needed to
   // predict except the limits, which the envelope carries).

@@ -7,7 +7,6 @@
 
 #include "core/csv.h"
 #include "core/error.h"
-#include "models/bp_model.h"
 
 namespace softik {
 namespace {
@@ -105,11 +104,7 @@ double ClosedLoopRun::MeanCommands() const {
 }
 
 Mat3 InverseJacobian(const InverseModel& model, const Vec3& tip_mm, double step_mm) {
-  if (const auto* bp = dynamic_cast<const BpInverseModel*>(&model)) {
-    Mat3 j;
-    bp->network().Evaluate(tip_mm, &j);
-    return j;
-  }
+  if (const std::optional<Mat3> analytic = model.Jacobian(tip_mm)) return *analytic;
   Mat3 j;
   for (int c = 0; c < 3; ++c) {
     Vec3 plus = tip_mm, minus = tip_mm;

@@ -5,9 +5,11 @@
 // (and its name to KindName).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -182,6 +184,26 @@ TYPED_TEST(ModelContract, PredictAndPredictPathAgreeCold) {
     EXPECT_EQ(one.pressures_kpa, path.pressures_kpa) << m.kind() << ": " << t.transpose();
     EXPECT_EQ(one.status, path.status) << m.kind();
   }
+}
+
+// Where a kind has a closed-form Jacobian, it is the derivative of its own
+// answer: central differences of Predict at tips inside the workspace, away
+// from the limits (the network's sigmoids are smooth: h = 1e-3 mm leaves a
+// truncation error of order h^2 and a rounding error near 1e-13 / h).
+TYPED_TEST(ModelContract, TheJacobianIsTheDerivativeOfTheAnswer) {
+  const InverseModel& m = this->model();
+  const Vec3 tip = KnownTip(Vec3(60, 90, 120));
+  const std::optional<Mat3> j = m.Jacobian(tip);
+  if (!j) GTEST_SKIP() << m.kind() << " has no closed-form Jacobian; closed loops difference Predict";
+  const double h = 1e-3;
+  Mat3 numeric;
+  for (int c = 0; c < 3; ++c) {
+    Vec3 plus = tip, minus = tip;
+    plus[c] += h;
+    minus[c] -= h;
+    numeric.col(c) = (m.Predict(plus).pressures_kpa - m.Predict(minus).pressures_kpa) / (2.0 * h);
+  }
+  EXPECT_LT((*j - numeric).norm(), 1e-6 * std::max(1.0, numeric.norm())) << m.kind() << "\n" << *j << "\n" << numeric;
 }
 
 TYPED_TEST(ModelContract, ABrokenFileIsRefusedNamingIt) {

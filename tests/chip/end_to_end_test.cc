@@ -224,11 +224,15 @@ TEST(FirmwareEndToEnd, RigCheckOverAPty) {
   for (double v : m) EXPECT_NEAR(v, 0.0, 1.5) << r.out;
   EXPECT_NE(r.out.find("tip: not measured"), std::string::npos) << r.out;
   EXPECT_LT(chip.max_duty(), kZeroDuty);
-  // What went over the wire: HELLO, LIMITS, VENT, VENT, READ (and PINGs), VENT.
+  // What went over the wire: HELLO (again while the chip boots or, under
+  // load, answers later than the reply timeout: the client retries it until
+  // the connect timeout), LIMITS, VENT, VENT, READ (and PINGs), VENT.
   const auto lines = chip.host_lines();
-  ASSERT_GE(lines.size(), 5u);
-  EXPECT_NE(lines[0].find(" HELLO*"), std::string::npos) << lines[0];
-  EXPECT_NE(lines[1].find(" LIMITS*"), std::string::npos) << lines[1];
+  std::size_t hellos = 0;
+  while (hellos < lines.size() && lines[hellos].find(" HELLO*") != std::string::npos) ++hellos;
+  ASSERT_GE(hellos, 1u);
+  ASSERT_GE(lines.size(), hellos + 4);
+  EXPECT_NE(lines[hellos].find(" LIMITS*"), std::string::npos) << lines[hellos];
   EXPECT_NE(lines.back().find(" VENT*"), std::string::npos) << lines.back();
 }
 
