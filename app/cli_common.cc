@@ -75,11 +75,6 @@ RigOptions MakeRigOptions(const RigArgs& a, std::uint64_t seed) {
   return o;
 }
 
-nlohmann::ordered_json JsonDouble(double value) {
-  if (!std::isfinite(value)) return nullptr;
-  return value;
-}
-
 // Paths need not be UTF-8: bytes that are not print as U+FFFD.
 void PrintJson(const nlohmann::ordered_json& j) {
   std::cout << j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "core/format.h"
 #include "core/types.h"
 #include "hw/rig_factory.h"
 
@@ -40,7 +41,5 @@ RigOptions MakeRigOptions(const RigArgs& a, std::uint64_t seed);
 
 // Prints `j` on stdout as one JSON object and a newline; NaN becomes null.
 void PrintJson(const nlohmann::ordered_json& j);
-// A double for JSON output: null when not finite.
-nlohmann::ordered_json JsonDouble(double value);
 
 }  // namespace softik::app

@@ -308,13 +308,6 @@ long CsvHeader::Integer(const Row& row, int col) const {
   return static_cast<long>(v);
 }
 
-std::string FormatDouble(double value) {
-  if (value == 0.0) return "0";  // also folds -0
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof(buf), value);
-  return std::string(buf, r.ptr);
-}
-
 CsvWriter::CsvWriter(std::vector<std::string> header) : header_(std::move(header)) {}
 
 void CsvWriter::Comment(const std::string& text) {

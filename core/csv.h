@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/format.h"
+
 namespace softik {
 
 // The header of a CSV file and the checks on its fields, shared by the
@@ -124,7 +126,5 @@ class CsvWriter {
   std::size_t fields_in_row_ = 0;
 };
 
-// Shortest text that reads back as the same double ("0.1", "200", "-1e-05").
-std::string FormatDouble(double value);
 
 }  // namespace softik

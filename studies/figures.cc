@@ -14,7 +14,6 @@ const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff
                                 "#8c564b", "#e377c2", "#17becf"};
 std::string Colour(std::size_t i) { return kColours[i % (sizeof(kColours) / sizeof(*kColours))]; }
 
-std::string Num(double v) { return FormatDouble(v); }
 
 const char* kCommon =
     "set grid lc rgb '#dddddd'\n"
@@ -61,8 +60,8 @@ PlotSpec MakeFig5(const std::vector<SweepRunResult>& sweep) {
       lowest_q1 = std::min(lowest_q1, s.q1);
       h_min = std::min(h_min, hidden);
       h_max = std::max(h_max, hidden);
-      text += Num(hidden + offset) + " " + Num(s.min) + " " + Num(s.q1) + " " + Num(s.median) +
-              " " + Num(s.q3) + " " + Num(s.max) + " " + Num(s.mean) + " " + std::to_string(s.n) +
+      text += FormatDouble(hidden + offset) + " " + FormatDouble(s.min) + " " + FormatDouble(s.q1) + " " + FormatDouble(s.median) +
+              " " + FormatDouble(s.q3) + " " + FormatDouble(s.max) + " " + FormatDouble(s.mean) + " " + std::to_string(s.n) +
               "\n";
     }
     if (!any) continue;
@@ -86,10 +85,10 @@ PlotSpec MakeFig5(const std::vector<SweepRunResult>& sweep) {
   spec.script = std::string(kCommon) +
                 "set title 'Fig. 5: test R^2 over repeated trainings per hidden size'\n"
                 "set xlabel 'neurons in the hidden layer'\nset ylabel 'R^2 on the test rows'\n"
-                "set boxwidth " + Num(width * 0.8) + "\n"
-                "set xrange [" + Num(h_min - 0.6) + ":" + Num(h_max + 0.6) + "]\n"
+                "set boxwidth " + FormatDouble(width * 0.8) + "\n"
+                "set xrange [" + FormatDouble(h_min - 0.6) + ":" + FormatDouble(h_max + 0.6) + "]\n"
                 "set xtics 1\n"
-                "set yrange [" + Num(y_lo) + ":" + Num(1.0 + 0.02 * span) + "]\n"
+                "set yrange [" + FormatDouble(y_lo) + ":" + FormatDouble(1.0 + 0.02 * span) + "]\n"
                 "set key bottom right\n" + plot + "\n";
   return spec;
 }
@@ -107,13 +106,13 @@ PlotSpec MakeFig6a(const std::vector<SweepRunResult>& sweep) {
     for (std::size_t k = 0; k < its.size(); ++k) {
       const double l = r.trained.loss_history[k];
       if (!std::isfinite(l) || l <= 0.0 || l > 1e12) continue;
-      text += std::to_string(its[k]) + " " + Num(l) + "\n";
+      text += std::to_string(its[k]) + " " + FormatDouble(l) + "\n";
       any = true;
     }
     if (!any) continue;
     const std::string file = "loss_" + std::to_string(r.spec.index) + ".dat";
     spec.data.push_back({file, text});
-    const std::string title = r.spec.trainer == "gd" ? "gd, lr = " + Num(r.spec.lr)
+    const std::string title = r.spec.trainer == "gd" ? "gd, lr = " + FormatDouble(r.spec.lr)
                                                      : r.spec.trainer + " (no learning rate)";
     if (n > 0) plot += ", \\\n     ";
     plot += Q(file) + " using 1:2 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '" + Colour(n) +
@@ -137,19 +136,19 @@ PlotSpec MakeFig6b(const SweepRunResult& chosen, double goal_mse) {
   for (std::size_t k = 0; k < its.size(); ++k) {
     const double l = chosen.trained.loss_history[k];
     if (!std::isfinite(l) || l <= 0.0) continue;
-    text += std::to_string(its[k]) + " " + Num(l) + "\n";
+    text += std::to_string(its[k]) + " " + FormatDouble(l) + "\n";
     any = true;
   }
   RequireNonEmpty(any, "fig6b");
   spec.data.push_back({"loss.dat", text});
   const std::string who = chosen.spec.trainer == "gd"
-                              ? "gd, lr = " + Num(chosen.spec.lr)
+                              ? "gd, lr = " + FormatDouble(chosen.spec.lr)
                               : chosen.spec.trainer;
   std::string plot = "plot 'loss.dat' using 1:2 with linespoints pt 7 ps 0.5 lw 1.5 lc rgb '" +
                      Colour(0) + "' title " + Q(who + ", every 10 iterations");
   if (goal_mse > 0.0) {
-    plot += ", \\\n     " + Num(goal_mse) + " with lines dt 2 lw 1.5 lc rgb '" + Colour(1) +
-            "' title " + Q("goal " + Num(goal_mse));
+    plot += ", \\\n     " + FormatDouble(goal_mse) + " with lines dt 2 lw 1.5 lc rgb '" + Colour(1) +
+            "' title " + Q("goal " + FormatDouble(goal_mse));
   }
   spec.script = std::string(kCommon) +
                 "set title " + Q("Fig. 6b: convergence of the chosen training (" + who + ", 3-" +
@@ -172,8 +171,8 @@ PlotSpec MakeFig7(const std::vector<ModelFigureData>& models, const PressureLimi
   std::string script = std::string(kCommon) + "set multiplot layout " + std::to_string(rows) +
                        "," + std::to_string(cols) +
                        " title 'Fig. 7: predicted against true pressures on the test rows'\n"
-                       "set xrange [" + Num(lo) + ":" + Num(hi) + "]\nset yrange [" + Num(lo) +
-                       ":" + Num(hi) + "]\nset size ratio -1\n"
+                       "set xrange [" + FormatDouble(lo) + ":" + FormatDouble(hi) + "]\nset yrange [" + FormatDouble(lo) +
+                       ":" + FormatDouble(hi) + "]\nset size ratio -1\n"
                        "set xlabel 'true pressure (kPa)'\nset ylabel 'predicted pressure (kPa)'\n"
                        "set key top left\n";
   for (std::size_t m = 0; m < models.size(); ++m) {
@@ -181,7 +180,7 @@ PlotSpec MakeFig7(const std::vector<ModelFigureData>& models, const PressureLimi
     std::string text = "# true1 pred1 true2 pred2 true3 pred3\n";
     for (const EvalRow& r : models[m].eval) {
       for (int c = 0; c < 3; ++c) {
-        text += Num(r.true_kpa[c]) + " " + Num(r.predicted.pressures_kpa[c]) + (c < 2 ? " " : "\n");
+        text += FormatDouble(r.true_kpa[c]) + " " + FormatDouble(r.predicted.pressures_kpa[c]) + (c < 2 ? " " : "\n");
       }
     }
     const std::string file = "eval_" + std::to_string(m) + ".dat";
@@ -208,8 +207,8 @@ PlotSpec MakeFig9(const std::vector<double>& data_p, const std::vector<double>& 
   PlotSpec spec;
   spec.name = "fig9";
   std::string d = "# pressure_kpa length_mm\n", c = d;
-  for (std::size_t i = 0; i < data_p.size(); ++i) d += Num(data_p[i]) + " " + Num(data_l[i]) + "\n";
-  for (std::size_t i = 0; i < curve_p.size(); ++i) c += Num(curve_p[i]) + " " + Num(curve_l[i]) + "\n";
+  for (std::size_t i = 0; i < data_p.size(); ++i) d += FormatDouble(data_p[i]) + " " + FormatDouble(data_l[i]) + "\n";
+  for (std::size_t i = 0; i < curve_p.size(); ++i) c += FormatDouble(curve_p[i]) + " " + FormatDouble(curve_l[i]) + "\n";
   spec.data = {{"data.dat", d}, {"fit.dat", c}};
   spec.script = std::string(kCommon) +
                 "set title 'Fig. 9: elongation under equal pressures and the fitted law'\n"
@@ -230,10 +229,10 @@ PlotSpec MakeFig10(const ModelFigureData& model) {
   std::string text = "# k tx ty tz p1 p2 p3 mx my mz\n";
   for (std::size_t k = 0; k < model.run.size(); ++k) {
     const RunRow& r = model.run[k];
-    text += std::to_string(k + 1) + " " + Num(r.target_mm[0]) + " " + Num(r.target_mm[1]) + " " +
-            Num(r.target_mm[2]) + " " + Num(r.commanded_kpa[0]) + " " + Num(r.commanded_kpa[1]) +
-            " " + Num(r.commanded_kpa[2]) + " " + Num(r.measured_mm[0]) + " " +
-            Num(r.measured_mm[1]) + " " + Num(r.measured_mm[2]) + "\n";
+    text += std::to_string(k + 1) + " " + FormatDouble(r.target_mm[0]) + " " + FormatDouble(r.target_mm[1]) + " " +
+            FormatDouble(r.target_mm[2]) + " " + FormatDouble(r.commanded_kpa[0]) + " " + FormatDouble(r.commanded_kpa[1]) +
+            " " + FormatDouble(r.commanded_kpa[2]) + " " + FormatDouble(r.measured_mm[0]) + " " +
+            FormatDouble(r.measured_mm[1]) + " " + FormatDouble(r.measured_mm[2]) + "\n";
   }
   spec.data.push_back({"run.dat", text});
   const std::string t = "lc rgb '" + Colour(0) + "'", m = "lc rgb '" + Colour(1) + "'";
@@ -272,7 +271,7 @@ PlotSpec MakeFig11(const std::vector<ModelFigureData>& models) {
     RequireNonEmpty(!models[m].run.empty(), "fig11 (" + models[m].model + ")");
     std::string text = "# waypoint error_mm\n";
     for (std::size_t k = 0; k < models[m].run.size(); ++k) {
-      text += std::to_string(k + 1) + " " + Num(models[m].run[k].error_mm) + "\n";
+      text += std::to_string(k + 1) + " " + FormatDouble(models[m].run[k].error_mm) + "\n";
     }
     const std::string file = "err_" + std::to_string(m) + ".dat";
     spec.data.push_back({file, text});

@@ -13,19 +13,14 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-ojson Num(double v) {
-  if (!std::isfinite(v)) return nullptr;
-  return v;
-}
-
 ojson CalibrationJson(const PaperStudy& s) {
   return {{"k_per_mpa", s.cal.parameters.k_per_mpa},
-          {"k_stderr", Num(s.cal.k_stderr_per_mpa)},
+          {"k_stderr", JsonDouble(s.cal.k_stderr_per_mpa)},
           {"l0_mm", s.cal.parameters.l0_mm},
-          {"l0_stderr", Num(s.cal.l0_stderr_mm)},
-          {"mu0_mpa", Num(s.cal.mu0_mpa)},
-          {"mu0_stderr", Num(s.cal.mu0_stderr_mpa)},
-          {"rms_residual_kpa", Num(s.cal.rms_residual_kpa)},
+          {"l0_stderr", JsonDouble(s.cal.l0_stderr_mm)},
+          {"mu0_mpa", JsonDouble(s.cal.mu0_mpa)},
+          {"mu0_stderr", JsonDouble(s.cal.mu0_stderr_mpa)},
+          {"rms_residual_kpa", JsonDouble(s.cal.rms_residual_kpa)},
           {"n", s.cal.n},
           {"d_mm", s.cal.parameters.d_mm},
           {"cap_mm", s.cal.parameters.cap_mm},
@@ -34,7 +29,7 @@ ojson CalibrationJson(const PaperStudy& s) {
           {"projected_area_mm2", s.cal.parameters.projected_area_mm2},
           {"geometry_source", s.geometry.source},
           {"d_fitted", s.offset_fit.has_value()},
-          {"d_fit_rms_tip_error_mm", s.offset_fit ? Num(s.offset_fit->rms_tip_error_mm) : ojson()}};
+          {"d_fit_rms_tip_error_mm", s.offset_fit ? JsonDouble(s.offset_fit->rms_tip_error_mm) : ojson()}};
 }
 
 ojson Figure8Json(const PaperStudy& s) {
@@ -44,7 +39,7 @@ ojson Figure8Json(const PaperStudy& s) {
           {"half_width_y_mm", s.figure8.half_width_y_mm},
           {"centre_mm", {s.figure8.centre_x_mm, s.figure8.centre_y_mm}},
           {"sized_from_workspace", s.figure8.sized_from_workspace},
-          {"workspace_half_width_mm", Num(s.figure8.workspace_half_width_mm)},
+          {"workspace_half_width_mm", JsonDouble(s.figure8.workspace_half_width_mm)},
           {"min_pressure_kpa", s.figure8.min_pressure_kpa.minCoeff()},
           {"max_pressure_kpa", s.figure8.max_pressure_kpa.maxCoeff()},
           {"checked_on", s.oracle_name}};
@@ -54,20 +49,20 @@ ojson Table1Json(const std::vector<Table1Row>& table1) {
   ojson a = ojson::array();
   for (const auto& r : table1) {
     a.push_back({{"model", r.model},
-                 {"mean_mm", Num(r.position.mean_mm)},
-                 {"max_mm", Num(r.position.max_mm)},
-                 {"std_mm", Num(r.position.std_mm)},
-                 {"mean_pct_length", Num(r.position.mean_pct_length)},
-                 {"mape_pct", Num(r.pressure.mape_pct)},
+                 {"mean_mm", JsonDouble(r.position.mean_mm)},
+                 {"max_mm", JsonDouble(r.position.max_mm)},
+                 {"std_mm", JsonDouble(r.position.std_mm)},
+                 {"mean_pct_length", JsonDouble(r.position.mean_pct_length)},
+                 {"mape_pct", JsonDouble(r.pressure.mape_pct)},
                  {"n_zero_excluded", r.pressure.n_zero_excluded},
-                 {"max_ape_pct", Num(r.pressure.max_ape_pct)},
-                 {"r2", Num(r.pressure.r2)},
-                 {"rmse_kpa", Num(r.pressure.rmse_kpa)},
-                 {"rmse_pct_span", Num(r.pressure.rmse_pct_span)}});
+                 {"max_ape_pct", JsonDouble(r.pressure.max_ape_pct)},
+                 {"r2", JsonDouble(r.pressure.r2)},
+                 {"rmse_kpa", JsonDouble(r.pressure.rmse_kpa)},
+                 {"rmse_pct_span", JsonDouble(r.pressure.rmse_pct_span)}});
     if (r.true_position) {
-      a.back()["true_mean_mm"] = Num(r.true_position->mean_mm);
-      a.back()["true_max_mm"] = Num(r.true_position->max_mm);
-      a.back()["true_std_mm"] = Num(r.true_position->std_mm);
+      a.back()["true_mean_mm"] = JsonDouble(r.true_position->mean_mm);
+      a.back()["true_max_mm"] = JsonDouble(r.true_position->max_mm);
+      a.back()["true_std_mm"] = JsonDouble(r.true_position->std_mm);
     }
   }
   return a;
@@ -80,9 +75,9 @@ ojson PaperJson() {
                  {"mean_mm", v.mean_mm},
                  {"max_mm", v.max_mm},
                  {"mean_pct_length", v.mean_pct_length},
-                 {"mape_pct_below", Num(v.mape_pct_bound)},
-                 {"max_ape_pct_below", Num(v.max_ape_pct_bound)},
-                 {"r2", Num(v.r2)}});
+                 {"mape_pct_below", JsonDouble(v.mape_pct_bound)},
+                 {"max_ape_pct_below", JsonDouble(v.max_ape_pct_bound)},
+                 {"r2", JsonDouble(v.r2)}});
   }
   return a;
 }
@@ -113,7 +108,7 @@ void AddMetrics(const PaperStudy& s, ojson* metrics) {
   j["bp_ahead_of_analytical"] = BpAhead(s);
   j["best_model"] = s.best_model();
   for (std::size_t m = 0; m < s.models.size(); ++m) {
-    j["best_model_validation_mean_mm"][s.models[m].name] = Num(s.validation_mean_mm[m]);
+    j["best_model_validation_mean_mm"][s.models[m].name] = JsonDouble(s.validation_mean_mm[m]);
   }
   j["best_file"] = "best.json";
   j["beyond"] = s.beyond.metrics;
@@ -143,11 +138,11 @@ ojson OptionsJson(const PaperStudy& s) {
   o["fit_chamber_offset"] = s.options.fit_chamber_offset;
   o["figure8"] = {
       {"waypoints", s.options.figure8.waypoints},
-      {"half_width_x_mm", Num(s.options.figure8.half_width_x_mm)},
-      {"half_width_y_mm", Num(s.options.figure8.half_width_y_mm)},
-      {"centre_mm", {Num(s.options.figure8.centre_x_mm), Num(s.options.figure8.centre_y_mm)}},
+      {"half_width_x_mm", JsonDouble(s.options.figure8.half_width_x_mm)},
+      {"half_width_y_mm", JsonDouble(s.options.figure8.half_width_y_mm)},
+      {"centre_mm", {JsonDouble(s.options.figure8.centre_x_mm), JsonDouble(s.options.figure8.centre_y_mm)}},
       {"workspace_fill", s.options.figure8.workspace_fill},
-      {"mean_pressure_kpa", Num(s.options.figure8.mean_pressure_kpa)},
+      {"mean_pressure_kpa", JsonDouble(s.options.figure8.mean_pressure_kpa)},
       {"margin_pct", s.options.figure8.margin_pct}};
   o["measurements_per_waypoint"] = s.options.drive.measurements_per_waypoint;
   return o;
@@ -158,9 +153,9 @@ ojson HiddenBestJson(const PaperStudy& s) {
   return {{"trainer", c.trainer},
           {"hidden", c.hidden},
           {"run", c.run},
-          {"median_validation_r2", Num(c.median_validation_r2)},
-          {"mean_validation_r2", Num(c.mean_validation_r2)},
-          {"test_r2", Num(s.chosen().test.r2)},
+          {"median_validation_r2", JsonDouble(c.median_validation_r2)},
+          {"mean_validation_r2", JsonDouble(c.mean_validation_r2)},
+          {"test_r2", JsonDouble(s.chosen().test.r2)},
           {"rule", "highest median validation R^2"}};
 }
 
@@ -169,8 +164,8 @@ ojson LrBestJson(const PaperStudy& s) {
   return {{"trainer", c.trainer},
           {"lr", c.lr},
           {"run", c.run},
-          {"mean_validation_loss", Num(c.mean_validation_loss)},
-          {"test_r2", Num(s.lr_runs[c.run].test.r2)},
+          {"mean_validation_loss", JsonDouble(c.mean_validation_loss)},
+          {"test_r2", JsonDouble(s.lr_runs[c.run].test.r2)},
           {"rule", "lowest mean final validation loss"}};
 }
 

@@ -301,13 +301,4 @@ std::string HtmlEscape(std::string_view text) {
   return out;
 }
 
-std::string Fixed(double value, int decimals) {
-  if (!std::isfinite(value)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
-  std::string s = buf;
-  if (s.find_first_not_of("-0.") == std::string::npos && s[0] == '-') s.erase(0, 1);  // "-0.00"
-  return s;
-}
-
 }  // namespace softik

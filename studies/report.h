@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/format.h"
 #include "studies/table1.h"
 
 namespace softik {
@@ -81,7 +82,5 @@ std::vector<std::string> ReporterFormats();
 std::string Base64(std::string_view bytes);
 // &, <, >, " and ' escaped.
 std::string HtmlEscape(std::string_view text);
-// Fixed-point text with `decimals` digits ("5.17"); "n/a" for NaN/inf.
-std::string Fixed(double value, int decimals);
 
 }  // namespace softik

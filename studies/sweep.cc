@@ -47,11 +47,6 @@ double StandardisedMse(const std::vector<Vec3>& predicted, const std::vector<Vec
   return sum / (3.0 * static_cast<double>(truth.size()));
 }
 
-nlohmann::ordered_json Num(double v) {
-  if (!std::isfinite(v)) return nullptr;
-  return v;
-}
-
 // A free-text CSV field: no separators or line breaks.
 std::string CsvText(std::string text) {
   for (char& c : text) {
@@ -314,16 +309,16 @@ nlohmann::ordered_json SweepJson(const std::string& kind, const std::vector<Swee
     run["trainer"] = r.spec.trainer;
     run["repeat"] = r.spec.repeat;
     run["seed"] = r.spec.seed;
-    run["r2"] = Num(r.test.r2);
-    run["test_loss"] = Num(r.test_loss);
+    run["r2"] = JsonDouble(r.test.r2);
+    run["test_loss"] = JsonDouble(r.test_loss);
     run["iterations"] = r.trained.iterations;
-    run["train_loss"] = Num(r.trained.train_loss);
-    run["validation_r2"] = Num(r.validation.r2);
-    run["validation_loss"] = Num(r.validation_loss);
-    run["mape_pct"] = Num(r.test.mape_pct);
-    run["max_ape_pct"] = Num(r.test.max_ape_pct);
+    run["train_loss"] = JsonDouble(r.trained.train_loss);
+    run["validation_r2"] = JsonDouble(r.validation.r2);
+    run["validation_loss"] = JsonDouble(r.validation_loss);
+    run["mape_pct"] = JsonDouble(r.test.mape_pct);
+    run["max_ape_pct"] = JsonDouble(r.test.max_ape_pct);
     run["termination"] = r.trained.termination;
-    if (with_seconds) run["seconds"] = Num(r.trained.seconds);
+    if (with_seconds) run["seconds"] = JsonDouble(r.trained.seconds);
     j["runs"].push_back(run);
   }
   j["best"] = best;

@@ -224,16 +224,16 @@ std::string Sweep(const std::string& kind, const std::string& data, std::uint64_
     best = {{"trainer", c.trainer},
             {"hidden", c.hidden},
             {"run", c.run},
-            {"median_validation_r2", app::JsonDouble(c.median_validation_r2)},
-            {"test_r2", app::JsonDouble(runs[c.run].test.r2)},
+            {"median_validation_r2", JsonDouble(c.median_validation_r2)},
+            {"test_r2", JsonDouble(runs[c.run].test.r2)},
             {"rule", "highest median validation R^2"}};
   } else {
     const LrChoice c = ChooseLr(runs, "gd");
     best = {{"trainer", c.trainer},
             {"lr", c.lr},
             {"run", c.run},
-            {"mean_validation_loss", app::JsonDouble(c.mean_validation_loss)},
-            {"test_r2", app::JsonDouble(runs[c.run].test.r2)},
+            {"mean_validation_loss", JsonDouble(c.mean_validation_loss)},
+            {"test_r2", JsonDouble(runs[c.run].test.r2)},
             {"rule", "lowest mean final validation loss"}};
   }
   return SweepJson(kind, runs, best, true).dump();
