@@ -50,7 +50,7 @@ struct BeyondTrainArgs {
   int hidden = 13, epochs = 500, members = 5, threads = 0;
   double goal = 0.01;
   std::uint64_t seed = 1;
-  bool json = false;
+  bool json = false, bootstrap = false;
   bool epochs_given = false, goal_given = false;
 };
 
@@ -68,6 +68,7 @@ void RunTrain(const BeyondTrainArgs& a) {
   if (a.epochs_given) t.epochs = a.epochs;
   if (a.goal_given) t.goal = a.goal;
   t.members = a.members;
+  t.bootstrap = a.bootstrap;
   t.split = a.split;
   t.seed = a.seed;
   t.limits = a.limits;
@@ -320,6 +321,7 @@ void RegisterBeyondCommands(CLI::App& app) {
     cmd->add_option("--epochs", a->epochs, "LM iterations at most (paper 500; softik 1000)");
     cmd->add_option("--goal", a->goal, "goal training MSE, standardised (paper 0.01; softik none)");
     cmd->add_option("--members", a->members, "ensemble members")->capture_default_str();
+    cmd->add_flag("--bootstrap", a->bootstrap, "ensemble: members on bootstrap samples of the pairs");
     cmd->add_option("--split", a->split, "paper | all")->capture_default_str();
     AddLimitsOption(cmd, &a->limits);
     AddSeedOption(cmd, &a->seed);

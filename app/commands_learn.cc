@@ -94,7 +94,12 @@ TrainArgs ArgsFromModel(const LoadedModel& m, const std::string& path) {
     a.restarts = Option(opts, "restarts", T::number_float, path, true)->get<int>();
     a.input_decay = Option(opts, "input_decay", T::number_float, path, true)->get<double>();
   }
-  if (kind == "ensemble") a.members = Option(opts, "members", T::number_float, path, true)->get<int>();
+  if (kind == "ensemble") {
+    a.members = Option(opts, "members", T::number_float, path, true)->get<int>();
+    // Ensembles trained before the option was recorded were bootstrap ensembles.
+    const auto* bootstrap = Option(opts, "bootstrap", T::boolean, path, false);
+    a.bootstrap = bootstrap ? bootstrap->get<bool>() : true;
+  }
   if (kind == "inversion") {
     if (const auto* inv = Option(opts, "inversion", T::object, path, false)) {
       if (const auto* tol = Option(*inv, "tolerance_mm", T::number_float, path, false)) {

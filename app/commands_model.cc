@@ -372,6 +372,9 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_option("--validation", given->validation,
                     "softik: share of the training rows held out as validation rows (0.2)");
     cmd->add_option("--members", args->members, "ensemble: networks")->capture_default_str();
+    cmd->add_flag("--bootstrap", args->bootstrap,
+                  "ensemble: each member trains on a bootstrap sample of the training pairs "
+                  "(default: every member on every pair, from its own initialisation)");
     cmd->add_option("--split", args->split, "paper | all")->capture_default_str();
     cmd->add_option("--forward", args->forward, "inversion: forward model bp|analytical|spline")
         ->capture_default_str();

@@ -31,7 +31,10 @@ TrainOutcome Finish(const TrainArgs& args, const InverseModel& model, const Netw
   nlohmann::ordered_json opts = TrainingOptionsJson(t, choice);
   opts["split"] = args.split;
   opts["limits"] = ParseLimits(args.limits).ToString();
-  if (args.model == "ensemble") opts["members"] = args.members;
+  if (args.model == "ensemble") {
+    opts["members"] = args.members;
+    opts["bootstrap"] = args.bootstrap;
+  }
   prov.options_json = opts.dump();
   prov.seed = args.seed;
   SaveModel(args.out_path, model, prov);
@@ -111,6 +114,7 @@ TrainOutcome TrainEnsembleKind(const TrainArgs& args) {
   const PressureLimits limits = ParseLimits(args.limits, "--limits");
   EnsembleOptions eo;
   eo.members = args.members;
+  eo.bootstrap = args.bootstrap;
   eo.num_threads = args.threads;
   if (std::string why; !eo.IsValid(&why)) throw InputError("--members: " + why);
   const Pairs pairs = AverageRepetitions(ReadSamples(args.data_path));
@@ -127,6 +131,7 @@ TrainOutcome TrainEnsembleKind(const TrainArgs& args) {
   nlohmann::ordered_json j = {
       {"kind", "ensemble"},
       {"members", s.members},
+      {"bootstrap", args.bootstrap},
       {"flag_threshold_kpa", s.flag_threshold_kpa},
       {"iterations",
        t.recipe == RecipeKind::kSoftik ? choice.iterations : t.options.max_iterations},

@@ -42,6 +42,7 @@ struct TrainArgs {
   std::optional<int> patience;         // --patience (softik): early stopping's patience, iterations
   std::optional<double> validation;    // --validation (softik): share of training rows held out
   int members = 5;                     // --members (ensemble)
+  bool bootstrap = false;              // --bootstrap (ensemble): members on bootstrap samples
   std::string split = "paper";         // --split paper|all
   std::uint64_t seed = 1;              // --seed
   std::string limits = "0:200";        // --limits MIN:MAX kPa

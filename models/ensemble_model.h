@@ -1,6 +1,7 @@
-// EnsembleModel (kind "ensemble"): K BP inverse networks (different seeds and
-// bootstrap samples of the training pairs, solvers/train_beyond.h) whose mean
-// is the prediction and whose spread is a per-chamber uncertainty in kPa.
+// EnsembleModel (kind "ensemble"): K BP inverse networks (different seeds;
+// by default every member on every training pair, optionally on bootstrap
+// samples of them, solvers/train_beyond.h) whose mean is the prediction and
+// whose spread is a per-chamber uncertainty in kPa.
 // Targets whose uncertainty exceeds the largest seen on the training tips are
 // flagged: the ensemble is extrapolating there.
 //

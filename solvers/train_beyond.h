@@ -1,4 +1,4 @@
-// Training of the models beyond the paper: the bootstrap ensemble of BP
+// Training of the models beyond the paper: the ensemble of BP
 // networks (models/ensemble_model.h) and the hysteresis-aware inverse
 // (models/hysteresis_model.h), both built on TrainBpNetwork so they share the
 // plain BP network's trainer and options. Deterministic in the seed; free of
@@ -25,7 +25,11 @@ namespace softik {
 
 struct EnsembleOptions {
   int members = 5;         // networks in the ensemble (>= 2)
-  bool bootstrap = true;   // each member trains on a seeded bootstrap sample of the pairs
+  // false: every member trains on every pair; the members differ by their
+  // initialisations. true: each member trains on a seeded bootstrap sample
+  // of the pairs (softik's ensembles before this option), which leaves about
+  // 37 % of the distinct pairs out of each member.
+  bool bootstrap = false;
   int num_threads = 1;     // members in parallel; never changes the result
   bool IsValid(std::string* error) const;
 };
@@ -37,9 +41,9 @@ struct EnsembleSummary {
   double seconds = 0.0;              // wall time
 };
 
-// Member k trains with `base` seeded from (base.seed, k) on a bootstrap
-// sample drawn from the same seed. Throws an input Error on invalid options
-// or data. `summary` may be null.
+// Member k trains with `base` seeded from (base.seed, k) on every pair, or,
+// with options.bootstrap, on a bootstrap sample drawn from the same seed.
+// Throws an input Error on invalid options or data. `summary` may be null.
 std::unique_ptr<EnsembleModel> TrainEnsemble(const Pairs& train, const EnsembleOptions& options,
                                              const TrainerOptions& base,
                                              const PressureLimits& limits,

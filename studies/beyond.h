@@ -1,5 +1,5 @@
 // Beyond the paper (issue 8), as a stage of the study: closed-loop driving of
-// every Table 1 model, the hysteresis-aware inverse, the bootstrap ensemble
+// every Table 1 model, the hysteresis-aware inverse, the ensemble
 // with its uncertainty, and global-search initialisation raced against
 // multi-start LM. RunBeyond drives and trains; the result carries its Table 1
 // rows, files, figure, report section and metrics, all deterministic in the

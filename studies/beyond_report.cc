@@ -199,8 +199,8 @@ void BeyondRun::Section() {
          std::to_string(options.hysteresis.alternations) +
          " network fits instead of 1, and nothing at "
          "run time. ";
-    p += "The ensemble of " + std::to_string(es.members) + " bootstrap BP networks drove at " +
-         Fixed(r.ensemble_mm, 2) + " mm (" + std::to_string(es.members) +
+    p += "The ensemble of " + std::to_string(es.members) + (eo.bootstrap ? " bootstrap" : "") +
+         " BP networks drove at " + Fixed(r.ensemble_mm, 2) + " mm (" + std::to_string(es.members) +
          " trainings); its spread flags " + std::to_string(flagged_path) + " of " +
          std::to_string(in.targets_mm.size()) + " figure-8 waypoints and " +
          std::to_string(flagged_test) + " of " + std::to_string(data.test.size()) +

@@ -162,7 +162,8 @@ ReportSection SummarySection(const PaperStudy& s) {
              "the samples in collection order"
            : "offset form: the samples carry no measured pressures") +
       "), an ensemble of " + std::to_string(EnsembleOptions{}.members) +
-      " bootstrap networks and the spline inversion; every network trains with the recipe's choice.");
+      (EnsembleOptions{}.bootstrap ? " bootstrap networks" : " networks from different initialisations") +
+      " and the spline inversion; every network trains with the recipe's choice.");
   sec.Table(Table1Table(s.table1, truth));
   sec.Paragraph(
       "The paper's values (Ma et al., Table 1 and Fig. 7), quoted for comparison, not computed "

@@ -90,7 +90,10 @@ std::string SoftikModelOptionsJson(const PaperStudy& s, const std::string& name)
   o["recipe_choice"] = nlohmann::ordered_json::parse(s.softik.choice.ToJsonString(SoftikRecipe{}));
   o["training"] = nlohmann::ordered_json::parse(s.softik.options.ToJsonString());
   if (name == "softik-bp-hysteresis") o["form"] = s.softik.hysteresis_form;
-  if (name == "softik-ensemble") o["members"] = EnsembleOptions{}.members;
+  if (name == "softik-ensemble") {
+    o["members"] = EnsembleOptions{}.members;
+    o["bootstrap"] = EnsembleOptions{}.bootstrap;
+  }
   if (name == "softik-inversion-spline") o["spline_smoothing"] = s.softik.spline_smoothing;
   o["rows"] = name == "softik-bp-hysteresis" ? "every samples row in collection order, the fit rows fitted"
                                       : "fit rows of the paper split (validation rows held out)";

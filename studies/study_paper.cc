@@ -239,7 +239,7 @@ void DriveFigure8(PaperStudy& s) {
 }
 
 // 6b. Beyond the paper (issue 8, studies/beyond.h): every model driven
-// closed-loop, the hysteresis-aware inverse, the bootstrap ensemble, and
+// closed-loop, the hysteresis-aware inverse, the ensemble, and
 // global-search initialisation raced against multi-start LM.
 void BeyondThePaper(PaperStudy& s) {
   BeyondInputs in;

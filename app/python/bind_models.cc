@@ -250,6 +250,8 @@ app::TrainArgs MakeTrainArgs(const std::string& kind, std::uint64_t seed, const 
       a.validation = Cast<double>(v, key, "a number");
     else if (key == "members")
       a.members = Cast<int>(v, key, "an integer");
+    else if (key == "bootstrap")
+      a.bootstrap = Cast<bool>(v, key, "True or False");
     else if (key == "split")
       a.split = Cast<std::string>(v, key, "paper or all");
     else if (key == "limits")
@@ -265,7 +267,7 @@ app::TrainArgs MakeTrainArgs(const std::string& kind, std::uint64_t seed, const 
     } else {
       throw InputError("train: unknown option '" + key +
                        "' (expected recipe, hidden, solver, lr, epochs, goal, gd_mode, restarts, "
-                       "input_decay, patience, validation, members, split, limits, threads, "
+                       "input_decay, patience, validation, members, bootstrap, split, limits, threads, "
                        "forward, calibration, tolerance_mm)");
     }
   }

@@ -74,6 +74,48 @@ TEST(BeyondCli, TrainPredictWithUncertaintyAndDriveClosedLoop) {
   EXPECT_EQ(r.status, 2) << r.err;
 }
 
+// The ensemble's members train on every pair unless --bootstrap; the model
+// file records which, and `softik learn` retrains the same way. A file
+// without the option was written before it existed, when every ensemble was
+// a bootstrap ensemble.
+TEST(BeyondCli, EnsembleRecordsWhetherItsMembersTrainOnBootstrapSamples) {
+  ScratchDir dir;
+  auto r = RunSoftik("collect grid --out grid.csv --levels 0:200:50 --repeats 1 --seed 3", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string train = "train --data grid.csv --model ensemble --members 2 --hidden 4 --epochs 30 ";
+  r = RunSoftik(train + "--out all.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["bootstrap"], false);
+  r = RunSoftik(train + "--bootstrap --out boot.json --json", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["bootstrap"], true);
+  r = RunSoftik("beyond train --data grid.csv --model ensemble --members 2 --hidden 4 --epochs 30 --bootstrap "
+                "--out beyond.json",
+                dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto options = [&](const std::string& file) {
+    return nlohmann::json::parse(ReadText(dir / file))["provenance"]["options"];
+  };
+  EXPECT_EQ(options("all.json")["bootstrap"], false);
+  EXPECT_EQ(options("boot.json")["bootstrap"], true);
+  EXPECT_EQ(options("beyond.json")["bootstrap"], true);
+  EXPECT_NE(nlohmann::json::parse(ReadText(dir / "all.json"))["model"].dump(),
+            nlohmann::json::parse(ReadText(dir / "boot.json"))["model"].dump());
+  // all.json as an older softik wrote it: no "bootstrap" among the options.
+  auto old = nlohmann::json::parse(ReadText(dir / "all.json"));
+  old["provenance"]["options"].erase("bootstrap");
+  testing::WriteText(dir / "old.json", old.dump());
+  r = RunSoftik("trajectory figure8 --waypoints 5 --out f8.csv", dir.path());
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const std::string m : {"all", "old"}) {
+    r = RunSoftik("learn --model " + m + ".json --data grid.csv --targets f8.csv --rounds 1 --out L" + m,
+                  dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  EXPECT_EQ(options("Lall/model.json")["bootstrap"], false);
+  EXPECT_EQ(options("Lold/model.json")["bootstrap"], true);
+}
+
 TEST(BeyondCli, BpHysteresisTakesThePlayFormWhenTheRowsCarryTheSensorsPressures) {
   ScratchDir dir;
   auto r = RunSoftik("collect excitation --steps 240 --seed 4 --out ex.csv", dir.path());

@@ -308,6 +308,60 @@ TEST(Ensemble, UncertaintyGrowsOffTheTrainingData) {
   EXPECT_EQ(again->members()[2].parameters(), e->members()[2].parameters());
 }
 
+// RMS over `pairs` and chambers of the network's pressures against the pairs', kPa.
+double RmsKpa(const BpNetwork& net, const Pairs& pairs) {
+  double ss = 0.0;
+  for (std::size_t n = 0; n < pairs.size(); ++n) {
+    ss += (net.Evaluate(pairs.tips_mm[n]) - pairs.pressures_kpa[n]).squaredNorm();
+  }
+  return std::sqrt(ss / (3.0 * static_cast<double>(pairs.size())));
+}
+
+double RmsKpa(const EnsembleModel& e, const Pairs& pairs) {
+  double ss = 0.0;
+  for (std::size_t n = 0; n < pairs.size(); ++n) {
+    ss += (e.Predict(pairs.tips_mm[n]).pressures_kpa - pairs.pressures_kpa[n]).squaredNorm();
+  }
+  return std::sqrt(ss / (3.0 * static_cast<double>(pairs.size())));
+}
+
+// By default every member trains on every pair; the members differ by their
+// initialisations (bench/ensemble-vs-bp). A bootstrap member leaves about
+// 37 % of the distinct pairs out, and misses them. On the 4^3 grid of
+// KnownTip, for seeds 1-5 (3-8-3, decay 1e-4, 100 LM iterations), the worst
+// member's RMS on the training pairs was 0.62-0.69x the bootstrap
+// ensemble's, and between the grid's levels 0.65-0.85x; the ensembles'
+// means between the levels were 0.91-1.09x the bootstrap one's. The bounds
+// below leave room for other platforms' rounding, and a default that went
+// back to bootstrap samples (a ratio of 1) fails the first two.
+TEST(Ensemble, EveryMemberTrainsOnEveryPairByDefault) {
+  EXPECT_FALSE(EnsembleOptions{}.bootstrap);
+  const Pairs train = GridPairs({0, 200.0 / 3, 400.0 / 3, 200});
+  const Pairs between = GridPairs({100.0 / 3, 100, 500.0 / 3});
+  EnsembleOptions boot;
+  boot.bootstrap = true;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    TrainerOptions o = FastLm(8, 100);
+    o.seed = seed;
+    o.input_decay = 1e-4;
+    const auto e = TrainEnsemble(train, EnsembleOptions{}, o, PressureLimits{}, nullptr);
+    const auto b = TrainEnsemble(train, boot, o, PressureLimits{}, nullptr);
+    double fit = 0.0, fit_boot = 0.0, mid = 0.0, mid_boot = 0.0;
+    for (std::size_t k = 0; k < e->members().size(); ++k) {
+      fit = std::max(fit, RmsKpa(e->members()[k], train));
+      fit_boot = std::max(fit_boot, RmsKpa(b->members()[k], train));
+      mid = std::max(mid, RmsKpa(e->members()[k], between));
+      mid_boot = std::max(mid_boot, RmsKpa(b->members()[k], between));
+    }
+    EXPECT_LE(fit, 0.8 * fit_boot);
+    EXPECT_LE(mid, 0.95 * mid_boot);
+    EXPECT_LE(RmsKpa(*e, between), 1.15 * RmsKpa(*b, between));
+    // The members differ: the spread is not zero where the data are.
+    EXPECT_GT(e->flag_threshold_kpa(), 0.0);
+  }
+}
+
 TEST(Ensemble, PredictionsFileHasUncertaintyAndFlag) {
   const Pairs train = GridPairs({0, 100, 200});
   EnsembleOptions eo;
