@@ -474,6 +474,83 @@ def kinds_section(path):
     return lines
 
 
+def ensemble_section(path):
+    """bench/ensemble-vs-bp's figures: BP, the default ensemble (every member
+    on every pair) and the bootstrap ensemble along the figure-8 on four
+    physics of the simulated rig, rig seeds 1-5."""
+    if not os.path.exists(path):
+        return ["`bench/ensemble-vs-bp` has not run (ensemble-vs-bp.json missing)."]
+    r = load(path)
+    names = {"bp": "BP (softik recipe)", "ensemble": "ensemble (default: every member on every pair)",
+             "bootstrap": "ensemble `--bootstrap`"}
+    physics = list(r["physics"])
+
+    def stat(values, digits):
+        return (f"{sum(values) / len(values):.{digits}f} "
+                f"[{min(values):.{digits}f}–{max(values):.{digits}f}]")
+
+    lines = [
+        "`softik train --model bp|ensemble [--bootstrap]` on `softik collect grid` of the simulated rig "
+        "(hysteresis, ripple and camera noise) for rig seeds S = 1-5 (build seed S and noise seed S; "
+        "training `--seed S`), on four physics (rig configurations: "
+        + "; ".join(f"{k}: `{v}`" for k, v in r["physics"].items())
+        + "), driven along that rig's default figure-8 from vented, and on the same build with "
+        "`--ideal` (no hysteresis, ripple or noise: the model's own error) "
+        f"(`bench/ensemble-vs-bp`, softik {r['revision']}; load average before {r['load_before']}, after "
+        f"{r['load_after']}). True error: the noise-free tip's. Mean over the seeds, [lowest–highest seed]; "
+        "\"− BP\" is the paired difference to BP's true error on the same rig and seed. Test R^2: "
+        "`softik evaluate` on the grid's paper-split test rows.",
+        "",
+        "| physics | model | true mean, mm | − BP, mm | measured mean, mm | ideal rig, mm | test R^2 |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for ph in physics:
+        rows = [x for x in r["rows"] if x["physics"] == ph]
+        for m in ("bp", "ensemble", "bootstrap"):
+            diff = ("" if m == "bp" else
+                    stat([x[m]["true_mean_mm"] - x["bp"]["true_mean_mm"] for x in rows], 3))
+            lines.append(f"| {ph} | {names[m]} | {stat([x[m]['true_mean_mm'] for x in rows], 3)} | {diff} | "
+                         f"{stat([x[m]['mean_mm'] for x in rows], 3)} | "
+                         f"{stat([x[m]['ideal_mean_mm'] for x in rows], 3)} | "
+                         f"{stat([x[m]['test_r2'] for x in rows], 5)} |")
+    lines += [
+        "",
+        "The members, each saved as a bp model file and evaluated and driven alone (mean over the seeds of "
+        "the mean over the 5 members, [lowest–highest member]); the members' training MSE (standardised, "
+        "on what each trained on) over BP's; the ensemble's spread (`softik predict`'s uncertainty_kpa) "
+        "along the figure-8 and the waypoints it flags, summed over the seeds:",
+        "",
+        "| physics | ensemble | members' test R^2 | members' true mean, mm | members' training MSE / BP's | "
+        "spread along the figure-8, kPa | waypoints flagged |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for ph in physics:
+        rows = [x for x in r["rows"] if x["physics"] == ph]
+        for m in ("ensemble", "bootstrap"):
+            r2 = [y["test_r2"] for x in rows for y in x[m]["members"]]
+            true = [y["true_mean_mm"] for x in rows for y in x[m]["members"]]
+            mse = [x[m]["train_loss"] / x["bp"]["train_loss"] for x in rows]
+            lines.append(f"| {ph} | {names[m]} | {stat(r2, 5)} | {stat(true, 3)} | {stat(mse, 2)} | "
+                         f"{stat([x[m]['figure8_spread_kpa'] for x in rows], 2)} | "
+                         f"{sum(x[m]['figure8_flagged'] for x in rows)} |")
+    allrows = r["rows"]
+    n = len(allrows)
+    lower = sum(x["ensemble"]["true_mean_mm"] < x["bp"]["true_mean_mm"] for x in allrows)
+    lower_boot = sum(x["ensemble"]["true_mean_mm"] < x["bootstrap"]["true_mean_mm"] for x in allrows)
+    r2_boot = sum(x["ensemble"]["test_r2"] >= x["bootstrap"]["test_r2"] for x in allrows)
+    worst = max(allrows, key=lambda x: x["ensemble"]["true_mean_mm"] - x["bp"]["true_mean_mm"])
+    lines += [
+        "",
+        f"Over the {n} rigs and seeds, the default ensemble drove closer than BP on {lower} and closer than "
+        f"the bootstrap ensemble on {lower_boot}; its test R^2 was at least the bootstrap ensemble's on "
+        f"{r2_boot}. Its largest deficit to BP: "
+        f"{worst['ensemble']['true_mean_mm'] - worst['bp']['true_mean_mm']:+.3f} mm ({worst['physics']}, "
+        f"seed {worst['seed']}: {worst['ensemble']['true_mean_mm']:.3f} against "
+        f"{worst['bp']['true_mean_mm']:.3f} mm, {worst['bp']['iterations']} iterations chosen by the recipe).",
+    ]
+    return lines
+
+
 def closed_loop_section(path):
     """bench/closed-loop's figures: closed-loop drives' true error by tip
     measurements per correction, against open-loop BP, rig seeds 1-5."""
@@ -642,6 +719,10 @@ def main():
     out.append("## Every model kind")
     out.append("")
     out.extend(kinds_section(os.path.join(results, "kinds.json")))
+    out.append("")
+    out.append("## Ensemble against one network")
+    out.append("")
+    out.extend(ensemble_section(os.path.join(results, "ensemble-vs-bp.json")))
     out.append("")
     out.append("## The spline inversion")
     out.append("")
