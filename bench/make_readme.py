@@ -489,6 +489,9 @@ def ensemble_section(path):
         return (f"{sum(values) / len(values):.{digits}f} "
                 f"[{min(values):.{digits}f}–{max(values):.{digits}f}]")
 
+    def signed(values):
+        return (f"{sum(values) / len(values):+.3f} [{min(values):+.3f}, {max(values):+.3f}]")
+
     lines = [
         "`softik train --model bp|ensemble [--bootstrap]` on `softik collect grid` of the simulated rig "
         "(hysteresis, ripple and camera noise) for rig seeds S = 1-5 (build seed S and noise seed S; "
@@ -508,7 +511,7 @@ def ensemble_section(path):
         rows = [x for x in r["rows"] if x["physics"] == ph]
         for m in ("bp", "ensemble", "bootstrap"):
             diff = ("" if m == "bp" else
-                    stat([x[m]["true_mean_mm"] - x["bp"]["true_mean_mm"] for x in rows], 3))
+                    signed([x[m]["true_mean_mm"] - x["bp"]["true_mean_mm"] for x in rows]))
             lines.append(f"| {ph} | {names[m]} | {stat([x[m]['true_mean_mm'] for x in rows], 3)} | {diff} | "
                          f"{stat([x[m]['mean_mm'] for x in rows], 3)} | "
                          f"{stat([x[m]['ideal_mean_mm'] for x in rows], 3)} | "
@@ -539,9 +542,12 @@ def ensemble_section(path):
     lower_boot = sum(x["ensemble"]["true_mean_mm"] < x["bootstrap"]["true_mean_mm"] for x in allrows)
     r2_boot = sum(x["ensemble"]["test_r2"] >= x["bootstrap"]["test_r2"] for x in allrows)
     worst = max(allrows, key=lambda x: x["ensemble"]["true_mean_mm"] - x["bp"]["true_mean_mm"])
+    mean = {m: sum(x[m]["true_mean_mm"] for x in allrows) / n for m in ("bp", "ensemble", "bootstrap")}
     lines += [
         "",
-        f"Over the {n} rigs and seeds, the default ensemble drove closer than BP on {lower} and closer than "
+        f"Over the {n} rigs and seeds, the mean true error was {mean['bp']:.3f} mm with BP, "
+        f"{mean['ensemble']:.3f} mm with the default ensemble and {mean['bootstrap']:.3f} mm with the "
+        f"bootstrap ensemble. The default ensemble drove closer than BP on {lower} and closer than "
         f"the bootstrap ensemble on {lower_boot}; its test R^2 was at least the bootstrap ensemble's on "
         f"{r2_boot}. Its largest deficit to BP: "
         f"{worst['ensemble']['true_mean_mm'] - worst['bp']['true_mean_mm']:+.3f} mm ({worst['physics']}, "
