@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "hw/cameras.h"
-#include "hw/image_io.h"
+#include "hw/internal/image_io.h"
 
 namespace softik {
 namespace {

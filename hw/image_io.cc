@@ -1,4 +1,4 @@
-#include "hw/image_io.h"
+#include "hw/internal/image_io.h"
 
 #include <dlfcn.h>
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "solvers/bp_cost_function.h"
+#include "solvers/internal/bp_cost_function.h"
 #include "solvers/trainer_internal.h"
 
 namespace softik::internal {

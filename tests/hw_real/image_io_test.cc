@@ -1,7 +1,7 @@
-// The image plugin (hw/image_io.h): images decode through it as through
+// The image plugin (hw/internal/image_io.h): images decode through it as through
 // OpenCV itself, and the softik executable does not load OpenCV's imgcodecs
 // or videoio at start-up.
-#include "hw/image_io.h"
+#include "hw/internal/image_io.h"
 
 #include <gtest/gtest.h>
 

@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "core/error.h"
-#include "solvers/bp_cost_function.h"
+#include "solvers/internal/bp_cost_function.h"
 #include "solvers/recipe.h"
 #include "solvers/train_bp.h"
 #include "tests/models/bp_test_data.h"
