@@ -18,7 +18,7 @@
 #include <string>
 
 #include "hw/protocol_client.h"
-#include "hw/rig_factory.h"
+#include "hw/rig.h"
 
 namespace softik {
 

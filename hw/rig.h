@@ -9,12 +9,24 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
 
 #include "core/types.h"
 
 namespace softik {
+
+// What the command line says of the rig (CLI.md: --rig, --rig-config,
+// --cameras, --seed, --ideal, --limits); hw/rig_factory.h makes it.
+struct RigOptions {
+  std::string spec = "sim";  // --rig
+  std::string config_path;   // --rig-config: overrides the rig's parameters
+  std::string cameras_path;  // --cameras: cameras.yml of the real rig
+  std::uint64_t seed = 1;    // --seed: noise and ripple of the simulated rig
+  bool ideal = false;        // --ideal: no noise, ripple or hysteresis (simulated rig)
+  PressureLimits limits;     // --limits
+};
 
 class Rig {
  public:

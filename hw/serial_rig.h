@@ -10,18 +10,10 @@
 #include <string>
 
 #include "hw/protocol_client.h"
-#include "hw/rig_factory.h"
+#include "hw/rig.h"
+#include "hw/tip_sensor.h"
 
 namespace softik {
-
-// Measures the tip, mm in DATA.md's frame; throws a runtime Error if it cannot.
-class TipSensor {
- public:
-  virtual ~TipSensor() = default;
-  virtual Vec3 MeasureTipMm() = 0;
-  // Rest length stored with the cameras' calibration, mm; 0 if unknown.
-  virtual double length_at_rest_mm() const { return 0.0; }
-};
 
 struct SerialOptions {
   SerialOptions();

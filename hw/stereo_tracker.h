@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "hw/cameras.h"
-#include "hw/serial_rig.h"
+#include "hw/tip_sensor.h"
 
 namespace softik {
 
