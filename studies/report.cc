@@ -33,11 +33,33 @@ std::vector<std::string> SplitCode(const std::string& text) {
   return out;
 }
 
+// Text outside code: "**" pairs mark bold (an unpaired one is literal).
+std::string HtmlText(const std::string& text) {
+  std::vector<std::string> parts(1);
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text.compare(i, 2, "**") == 0) {
+      parts.emplace_back();
+      ++i;
+    } else {
+      parts.back() += text[i];
+    }
+  }
+  if (parts.size() % 2 == 0) {
+    parts[parts.size() - 2] += "**" + parts.back();
+    parts.pop_back();
+  }
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    out += i % 2 ? "<strong>" + HtmlEscape(parts[i]) + "</strong>" : HtmlEscape(parts[i]);
+  }
+  return out;
+}
+
 std::string HtmlInline(const std::string& text) {
   const auto parts = SplitCode(text);
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) {
-    out += i % 2 ? "<code>" + HtmlEscape(parts[i]) + "</code>" : HtmlEscape(parts[i]);
+    out += i % 2 ? "<code>" + HtmlEscape(parts[i]) + "</code>" : HtmlText(parts[i]);
   }
   return out;
 }

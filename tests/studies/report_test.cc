@@ -85,6 +85,22 @@ TEST(Reporters, HtmlEmbedsEveryFigureAndEscapesText) {
   EXPECT_NE(md.find("![Fig. 11: error per waypoint](figures/fig11.svg)"), std::string::npos);
 }
 
+// Markdown's **bold** reads as bold in the HTML report too; inside code, or
+// unpaired, the stars stay literal.
+TEST(Reporters, HtmlRendersBoldOutsideCode) {
+  StudyReport r;
+  r.title = "t";
+  ReportSection s;
+  s.title = "s";
+  s.Paragraph("**Offline estimates.** Then `a**b` and a lone ** star <x>.");
+  r.sections.push_back(s);
+  const std::string html = MakeReporter("html")->Render(r);
+  EXPECT_NE(html.find("<p><strong>Offline estimates.</strong> Then <code>a**b</code> and a lone ** star &lt;x&gt;.</p>"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(MakeReporter("markdown")->Render(r).find("**Offline estimates.**"), std::string::npos);
+}
+
 TEST(Reporters, MissingFigureOrRaggedTableIsAnError) {
   StudyReport r = SampleReport();
   r.sections[0].Figure("fig99");
